@@ -1,0 +1,56 @@
+cmake_minimum_required(VERSION 3.20)
+project(rivulet VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+
+option(RIVULET_NATIVE_ARCH "Optimise for the build machine (-march=native)" OFF)
+option(RIVULET_BUILD_TESTS "Build the test suite" ON)
+option(RIVULET_BUILD_BENCH "Build the benchmarks" ON)
+
+if(EMSCRIPTEN)
+  set(RIVULET_BUILD_TESTS OFF)
+  set(RIVULET_BUILD_BENCH OFF)
+endif()
+
+add_compile_options(-Wall -Wextra)
+if(RIVULET_NATIVE_ARCH AND NOT EMSCRIPTEN)
+  add_compile_options(-march=native)
+endif()
+
+find_package(Threads REQUIRED)
+
+# Core library: no file I/O, no global state.
+file(GLOB_RECURSE RIVULET_CORE_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/rivulet/*.cpp)
+add_library(rivulet STATIC ${RIVULET_CORE_SOURCES})
+target_include_directories(rivulet PUBLIC ${CMAKE_SOURCE_DIR}/src/rivulet)
+target_link_libraries(rivulet PUBLIC Threads::Threads)
+target_compile_definitions(rivulet PUBLIC RIVULET_VERSION="${PROJECT_VERSION}")
+
+if(EMSCRIPTEN)
+  add_subdirectory(src/web)
+  return()
+endif()
+
+# Scene loading and writers (JSON, CSV, VTK).
+find_package(nlohmann_json 3 REQUIRED)
+file(GLOB RIVULET_IO_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/scene/*.cpp ${CMAKE_SOURCE_DIR}/src/io/*.cpp)
+add_library(rivulet_io STATIC ${RIVULET_IO_SOURCES})
+target_include_directories(rivulet_io PUBLIC ${CMAKE_SOURCE_DIR}/src)
+target_link_libraries(rivulet_io PUBLIC rivulet nlohmann_json::nlohmann_json)
+target_compile_definitions(rivulet_io PUBLIC RIVULET_SCENES_DIR="${CMAKE_SOURCE_DIR}/scenes")
+
+add_subdirectory(src/cli)
+
+if(RIVULET_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(RIVULET_BUILD_BENCH AND EXISTS ${CMAKE_SOURCE_DIR}/bench/CMakeLists.txt)
+  add_subdirectory(bench)
+endif()

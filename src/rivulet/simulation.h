@@ -1,0 +1,161 @@
+// The public face of the core: one Simulation object per running liquid. No global state; create as many
+// as you like in one process. The core does no file I/O: scene files and writers live in src/scene and
+// src/io.
+//
+//     rivulet::SimulationDef def;                       // defaults
+//     def.domain.max = {0.584, 0.4, 0};
+//     def.fluid_blocks.push_back({{0, 0, 0}, {0.146, 0.292, 0}});
+//     rivulet::ThreadPoolJobSystem pool(2);
+//     rivulet::Simulation sim(def, &pool);              // throws rivulet::SetupError on a bad def
+//     while (sim.time() < 0.5) {
+//         rivulet::StepResult r = sim.step();
+//         if (!r.ok) { std::fprintf(stderr, "%s\n", r.message.c_str()); break; }
+//     }
+//     rivulet::Stats s = sim.stats();                   // energies, density error, max speed
+//     const float* x = sim.positions();                 // fluid_count() * dimension() floats
+#pragma once
+#include <cstddef>
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "parallel/job_system.h"
+#include "simulation_def.h"
+
+namespace rivulet {
+
+/// Thrown by the Simulation constructor and update() when a definition is invalid.
+class SetupError : public std::runtime_error {
+public:
+    using std::runtime_error::runtime_error;
+};
+
+/// Outcome of one step.
+struct StepResult {
+    bool ok = true;          ///< false: the run blew up; the state is the last good one.
+    std::string message;     ///< Why it blew up, with the simulated time.
+    double dt = 0.0;         ///< Step taken (s); 0 when not ok.
+};
+
+/// What the pressure solver reported for the last step.
+struct SolverReport {
+    int iterations = 0;             ///< Pressure iterations (0 for WCSPH).
+    int divergence_iterations = 0;  ///< Divergence-free solver iterations (DFSPH only).
+    double density_error = 0.0;     ///< Average compression the solver reached (fraction).
+};
+
+/// Whole-fluid diagnostics, computed on demand (double-precision sums).
+struct Stats {
+    double time = 0.0;               ///< Simulated time (s).
+    uint64_t step = 0;               ///< Steps taken.
+    double dt = 0.0;                 ///< Last step (s).
+    size_t particles = 0;            ///< Fluid particles.
+    double density_error_avg = 0.0;  ///< Mean of max(0, rho/rho0 - 1) over fluid particles.
+    double density_error_max = 0.0;  ///< Largest max(0, rho/rho0 - 1).
+    double kinetic_energy = 0.0;     ///< Sum of m |v|^2 / 2 (J, or J/m in 2D).
+    double potential_energy = 0.0;   ///< Sum of -m g.x, zero at the origin (J, or J/m in 2D).
+    double max_speed = 0.0;          ///< Largest |v| (m/s).
+    double momentum[3] = {0, 0, 0};  ///< Sum of m v (kg m/s, per metre in 2D).
+};
+
+/// Per-particle fields that can be computed for display or output.
+enum class Field {
+    density,          ///< rho (kg/m^3).
+    pressure,         ///< p (Pa).
+    speed,            ///< |v| (m/s).
+    divergence,       ///< SPH velocity divergence (1/s).
+    neighbor_count,   ///< Fluid + boundary neighbours within the support radius (count).
+};
+
+/// Arguments of the user-force hook, called once per step after all other forces.
+struct UserForceArgs {
+    int dimension = 2;            ///< 2 or 3.
+    size_t count = 0;             ///< Fluid particles.
+    const float* positions = nullptr;   ///< count * dimension (m).
+    const float* velocities = nullptr;  ///< count * dimension (m/s).
+    float* accelerations = nullptr;     ///< count * dimension (m/s^2); add to these.
+    double time = 0.0;            ///< Simulated time (s).
+};
+
+/// The user-force hook: adds accelerations (the browser's mouse push and pull uses it).
+using UserForce = std::function<void(const UserForceArgs&)>;
+
+/// A radial push (strength > 0) or pull (strength < 0) around a point, for interactive tools.
+struct PointerForce {
+    double center[3] = {0, 0, 0};   ///< Centre (m).
+    double velocity[3] = {0, 0, 0}; ///< Pointer velocity (m/s); particles are dragged towards it.
+    double radius = 0.05;           ///< Radius of influence (m).
+    double strength = 50.0;         ///< Acceleration at the centre (m/s^2); negative pulls inwards.
+    double drag = 10.0;             ///< Rate (1/s) at which particles take on the pointer velocity.
+};
+
+/// Returns a UserForce that applies `force` (copied) with a smooth fall-off to zero at its radius.
+UserForce make_pointer_force(const PointerForce& force);
+
+class SimulationImpl;
+
+/// A running SPH simulation in 2D or 3D.
+class Simulation {
+public:
+    /// Builds the particles from `def`. `jobs` runs parallel loops (serial when null); it must outlive
+    /// the simulation. Throws SetupError naming the problem when `def` is invalid.
+    explicit Simulation(const SimulationDef& def, JobSystem* jobs = nullptr);
+    ~Simulation();
+    Simulation(Simulation&&) noexcept;
+    Simulation& operator=(Simulation&&) noexcept;
+
+    /// Advances by one adaptive time step.
+    StepResult step();
+    /// Steps until time() >= t (or a blow-up); never steps past t by more than one step.
+    StepResult advance_to(double t);
+
+    /// Applies runtime-changeable parameters of `def` (fluid, solver, gravity) without resampling
+    /// particles; geometry fields are ignored. Throws SetupError if invalid.
+    void update(const SimulationDef& def);
+    /// The definition in force.
+    const SimulationDef& def() const;
+    /// Installs (or with an empty function removes) the user-force hook.
+    void set_user_force(UserForce force);
+
+    int dimension() const;                 ///< 2 or 3.
+    double time() const;                   ///< Simulated time (s).
+    uint64_t step_count() const;           ///< Steps taken.
+    double last_dt() const;                ///< Last step (s).
+    double particle_mass() const;          ///< Mass of one fluid particle (kg, or kg/m in 2D).
+    double support_radius() const;         ///< Kernel support radius H (m).
+    size_t fluid_count() const;            ///< Fluid particles.
+    size_t boundary_count() const;         ///< Boundary (wall and obstacle) particles.
+    size_t memory_bytes() const;           ///< Bytes held for particles, neighbour search and solver state.
+
+    /// Fluid positions, fluid_count() * dimension() floats (m). Order changes when particles are re-sorted;
+    /// ids() gives each particle's stable id.
+    const float* positions() const;
+    const float* velocities() const;       ///< Fluid velocities (m/s), same layout.
+    const float* densities() const;        ///< Fluid densities (kg/m^3) from the last step.
+    const float* pressures() const;        ///< Fluid pressures (Pa) from the last step.
+    const uint32_t* ids() const;           ///< Stable particle ids, 0..fluid_count()-1.
+    const float* boundary_positions() const;  ///< boundary_count() * dimension() floats (m).
+
+    /// Computes a per-particle field into out (fluid_count() floats).
+    void compute_field(Field field, float* out) const;
+    /// Whole-fluid diagnostics for the current state.
+    Stats stats() const;
+    /// What the pressure solver reported for the last step.
+    SolverReport solver_report() const;
+
+private:
+    std::unique_ptr<SimulationImpl> impl_;
+};
+
+/// Names of the registered pressure solvers ("wcsph", ...).
+std::vector<std::string> solver_names();
+/// One-line description of a registered solver, or "" if unknown.
+std::string solver_description(const std::string& name);
+
+/// Library version string ("0.1.0").
+const char* version();
+
+}  // namespace rivulet
