@@ -1,0 +1,21 @@
+#!/usr/bin/env bash
+# Installs the Debian packages Rivulet needs that are missing (and the web app's npm packages).
+# Safe to run repeatedly: does nothing when everything is there.
+set -euo pipefail
+packages=(cmake g++ make nlohmann-json3-dev libcli11-dev libfmt-dev libgtest-dev libgmock-dev libbenchmark-dev
+          python3-vtk9 python3-matplotlib python3-numpy emscripten nodejs npm chromium)
+missing=()
+for p in "${packages[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if [ ${#missing[@]} -gt 0 ]; then
+  echo "Installing missing Debian packages: ${missing[*]}"
+  SUDO=""; [ "$(id -u)" -eq 0 ] || SUDO="sudo"
+  $SUDO apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
+fi
+root="$(cd "$(dirname "$0")/.." && pwd)"
+if [ -f "$root/web/package.json" ] && [ ! -d "$root/web/node_modules" ]; then
+  echo "Installing the web app's npm packages"
+  (cd "$root/web" && npm ci --no-audit --no-fund --loglevel=error)
+fi

@@ -1,0 +1,9 @@
+#!/usr/bin/env bash
+# Runs every test: the native suite through ctest, then the browser tests when the web app is present.
+set -euo pipefail
+root="$(cd "$(dirname "$0")/.." && pwd)"
+cd "$root"
+ctest --test-dir build --output-on-failure -j "$(nproc)"
+if [ -x scripts/test-web.sh ]; then
+  bash scripts/test-web.sh
+fi
