@@ -80,7 +80,6 @@ struct SolverDef {
     int min_iterations = 2;             ///< Iterative solvers: minimum iterations per step.
     int max_iterations = 100;           ///< Iterative solvers: maximum iterations per step.
     double blowup_density_error = 0.3;  ///< A density error above this (fraction) stops the run as exploded.
-    int reorder_interval = 1;           ///< Re-sort particles into cell order every this many steps.
 };
 
 /// Output requested by the scene (used by the CLI; the core ignores it).
