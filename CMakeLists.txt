@@ -33,7 +33,9 @@ target_link_libraries(rivulet PUBLIC Threads::Threads)
 target_compile_definitions(rivulet PUBLIC RIVULET_VERSION="${PROJECT_VERSION}")
 
 if(EMSCRIPTEN)
-  add_subdirectory(src/web)
+  if(EXISTS ${CMAKE_SOURCE_DIR}/src/web/CMakeLists.txt)
+    add_subdirectory(src/web)
+  endif()
   return()
 endif()
 
@@ -45,7 +47,9 @@ target_include_directories(rivulet_io PUBLIC ${CMAKE_SOURCE_DIR}/src)
 target_link_libraries(rivulet_io PUBLIC rivulet nlohmann_json::nlohmann_json)
 target_compile_definitions(rivulet_io PUBLIC RIVULET_SCENES_DIR="${CMAKE_SOURCE_DIR}/scenes")
 
-add_subdirectory(src/cli)
+if(EXISTS ${CMAKE_SOURCE_DIR}/src/cli/CMakeLists.txt)
+  add_subdirectory(src/cli)
+endif()
 
 if(RIVULET_BUILD_TESTS)
   enable_testing()
