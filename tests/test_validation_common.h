@@ -1,0 +1,109 @@
+// Shared helpers of the physics validation tests (tests/test_validation_*.cpp). Everything goes through
+// the public API in src/rivulet/simulation.h; nothing here reaches into the core's internals.
+#pragma once
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <cstring>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "simulation.h"
+
+namespace rivulet_validation {
+
+/// Free-fall acceleration used by every validation case (m/s^2).
+constexpr double kGravity = 9.81;
+
+/// Total mechanical energy (kinetic + potential, J/m in 2D, J in 3D) of a Stats record.
+inline double total_energy(const rivulet::Stats& s) { return s.kinetic_energy + s.potential_energy; }
+
+/// Number of fluid particles outside the closed domain box (strictly: any coordinate below min or above
+/// max). Walls are boundary particles; a correct solver keeps every fluid particle inside by the physics
+/// alone.
+inline size_t count_outside_domain(const rivulet::Simulation& sim) {
+    const int D = sim.dimension();
+    const rivulet::BoxDef& box = sim.def().domain;
+    const float* x = sim.positions();
+    size_t outside = 0;
+    for (size_t i = 0; i < sim.fluid_count(); ++i) {
+        bool out = false;
+        for (int k = 0; k < D; ++k) {
+            const double v = x[i * D + k];
+            if (!(v >= box.min[k] && v <= box.max[k])) out = true;  // also catches NaN
+        }
+        if (out) ++outside;
+    }
+    return outside;
+}
+
+/// Smallest distance (m) from a fluid particle to a domain wall plane.
+inline double min_distance_to_walls(const rivulet::Simulation& sim) {
+    const int D = sim.dimension();
+    const rivulet::BoxDef& box = sim.def().domain;
+    const float* x = sim.positions();
+    double d = 1e300;
+    for (size_t i = 0; i < sim.fluid_count(); ++i)
+        for (int k = 0; k < D; ++k) d = std::min({d, x[i * D + k] - box.min[k], box.max[k] - x[i * D + k]});
+    return d;
+}
+
+/// Fluid positions (or any per-particle vector field) reordered by stable id: out[id * D + k].
+inline std::vector<float> by_id(const rivulet::Simulation& sim, const float* field) {
+    const int D = sim.dimension();
+    const uint32_t* ids = sim.ids();
+    std::vector<float> out(sim.fluid_count() * D);
+    for (size_t i = 0; i < sim.fluid_count(); ++i)
+        for (int k = 0; k < D; ++k) out[size_t(ids[i]) * D + k] = field[i * D + k];
+    return out;
+}
+
+/// FNV-1a 64-bit hash of the fluid state (positions then velocities, in id order, raw float bits).
+inline uint64_t state_hash(const rivulet::Simulation& sim) {
+    uint64_t h = 1469598103934665603ull;
+    auto mix = [&](const std::vector<float>& v) {
+        const unsigned char* p = reinterpret_cast<const unsigned char*>(v.data());
+        for (size_t i = 0; i < v.size() * sizeof(float); ++i) {
+            h ^= p[i];
+            h *= 1099511628211ull;
+        }
+    };
+    mix(by_id(sim, sim.positions()));
+    mix(by_id(sim, sim.velocities()));
+    return h;
+}
+
+/// Steps `sim` until time() >= t_end, calling `each(sim)` after every `every`-th step (and once at the
+/// start). Returns "" on success, else the blow-up message of the failing step.
+inline std::string run_until(rivulet::Simulation& sim, double t_end, int every,
+                             const std::function<void(const rivulet::Simulation&)>& each = nullptr) {
+    if (each) each(sim);
+    int n = 0;
+    while (sim.time() < t_end) {
+        const rivulet::StepResult r = sim.step();
+        if (!r.ok) return r.message.empty() ? std::string("step failed without a message") : r.message;
+        if (each && ++n % every == 0) each(sim);
+    }
+    return "";
+}
+
+/// The 2D dam break of Martin & Moyce (1952): a column a wide and 2a high against the left wall of a tank
+/// 4a wide (floor y = 0, left wall x = 0), at spacing a / `layers_per_a`.
+inline rivulet::SimulationDef dam_break_2d(double a, int layers_per_a, double tank_height) {
+    rivulet::SimulationDef def;
+    def.description = "Martin & Moyce (1952) dam break, validation";
+    def.dimension = 2;
+    def.particle_spacing = a / layers_per_a;
+    def.gravity = {0.0, -kGravity, 0.0};
+    def.domain.min = {0.0, 0.0, 0.0};
+    def.domain.max = {4.0 * a, tank_height, 0.0};
+    rivulet::FluidBlockDef column;
+    column.min = {0.0, 0.0, 0.0};
+    column.max = {a, 2.0 * a, 0.0};
+    def.fluid_blocks = {column};
+    return def;
+}
+
+}  // namespace rivulet_validation

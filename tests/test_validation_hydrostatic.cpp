@@ -1,0 +1,115 @@
+// Validation: hydrostatic tank (issue 2). A 2D water column at rest must carry the hydrostatic pressure
+// p(y) = rho0 g (H - y), H being the free-surface height, and no particle may leave the closed box.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <vector>
+
+#include "test_validation_common.h"
+
+namespace {
+
+using namespace rivulet_validation;
+
+// Case: a 0.2 m x 0.2 m water column in a 0.2 m x 0.3 m closed tank at spacing 5 mm (40 x 40 = 1600
+// particles, 20 layers per 0.1 m). c0 = 20 m/s: hydrostatic compression at the bottom is
+// g H / c0^2 = 0.5%, so the profile is close to incompressible. Artificial viscosity alpha = 0.1 lets the
+// initial acoustic transient (the column starts at rest density with no pressure and sags) die out.
+constexpr double kSpacing = 0.005;
+constexpr double kWidth = 0.2;
+constexpr double kDepth = 0.2;
+constexpr double kTankHeight = 0.3;
+constexpr double kSettleTime = 2.0;  // s: about 50 acoustic periods 4 H / c0 = 0.04 s
+
+rivulet::SimulationDef hydrostatic_def() {
+    rivulet::SimulationDef def;
+    def.description = "hydrostatic tank, validation";
+    def.dimension = 2;
+    def.particle_spacing = kSpacing;
+    def.gravity = {0.0, -kGravity, 0.0};
+    def.domain.min = {0.0, 0.0, 0.0};
+    def.domain.max = {kWidth, kTankHeight, 0.0};
+    rivulet::FluidBlockDef water;
+    water.min = {0.0, 0.0, 0.0};
+    water.max = {kWidth, kDepth, 0.0};
+    def.fluid_blocks = {water};
+    def.fluid.eos.speed_of_sound = 20.0;
+    def.fluid.viscosity.model = "artificial";
+    def.fluid.viscosity.alpha = 0.1;
+    def.end_time = kSettleTime;
+    return def;
+}
+
+TEST(ValidationHydrostatic, LayerAveragedPressureMatchesRhoGDepth) {
+    const rivulet::SimulationDef def = hydrostatic_def();
+    rivulet::ThreadPoolJobSystem pool(2);
+    rivulet::Simulation sim(def, &pool);
+    const double rho0 = def.fluid.rest_density;
+
+    size_t worst_outside = 0;
+    const std::string err = run_until(sim, kSettleTime, 50, [&](const rivulet::Simulation& s) {
+        worst_outside = std::max(worst_outside, count_outside_domain(s));
+    });
+    ASSERT_EQ(err, "") << "the hydrostatic tank blew up";
+    EXPECT_EQ(worst_outside, 0u) << "fluid particles left the closed tank during settling";
+
+    // Bin the particles into horizontal layers one spacing thick (a pressure probe averages in the same
+    // way; single WCSPH particle pressures are noisy).
+    const size_t n = sim.fluid_count();
+    const float* x = sim.positions();
+    const float* p = sim.pressures();
+    const int bins = static_cast<int>(std::ceil(kTankHeight / kSpacing));
+    std::vector<double> sum_y(bins, 0.0), sum_p(bins, 0.0);
+    std::vector<int> count(bins, 0);
+    for (size_t i = 0; i < n; ++i) {
+        int b = static_cast<int>(std::floor(x[2 * i + 1] / kSpacing));
+        b = std::min(std::max(b, 0), bins - 1);
+        sum_y[b] += x[2 * i + 1];
+        sum_p[b] += p[i];
+        ++count[b];
+    }
+    // The free surface: the highest layer that is at least half full, plus half a spacing (each particle
+    // stands for a square of side `spacing`).
+    const int columns = static_cast<int>(std::lround(kWidth / kSpacing));
+    int top = -1;
+    for (int b = 0; b < bins; ++b)
+        if (count[b] >= columns / 2) top = b;
+    ASSERT_GE(top, 0);
+    const double H = sum_y[top] / count[top] + 0.5 * kSpacing;
+    const rivulet::Stats st = sim.stats();
+    std::printf("[hydrostatic] t = %.3f s, %llu steps, %zu particles, free surface H = %.5f m (initial %.3f m), "
+                "max speed %.2e m/s\n",
+                sim.time(), static_cast<unsigned long long>(sim.step_count()), n, H, kDepth, st.max_speed);
+
+    // Tolerance (issue 2): 2% of rho0 g H. The layers within one support radius plus one spacing of the
+    // free surface are skipped: there the SPH density sum is truncated by the missing neighbours above, so
+    // the summed density (and the pressure from the EoS) is biased low by construction, not by the
+    // dynamics. Using rho0 rather than the local density in rho g (H - y) costs at most the hydrostatic
+    // compression g H / c0^2 = 0.5%, well inside the 2%.
+    const double scale = rho0 * kGravity * H;
+    const double tolerance = 0.02 * scale;
+    const double skip_depth = sim.support_radius() + kSpacing;
+    double worst = 0.0;
+    int checked = 0;
+    for (int b = 0; b <= top; ++b) {
+        if (count[b] == 0) continue;
+        const double y = sum_y[b] / count[b];
+        const double p_sph = sum_p[b] / count[b];
+        const double p_ref = rho0 * kGravity * (H - y);
+        const bool judged = H - y > skip_depth;
+        std::printf("[hydrostatic] layer y = %.4f m: p = %8.2f Pa, rho0 g (H - y) = %8.2f Pa, error %+6.2f%% of "
+                    "rho0 g H%s\n",
+                    y, p_sph, p_ref, 100.0 * (p_sph - p_ref) / scale, judged ? "" : " (not judged: surface)");
+        if (!judged) continue;
+        ++checked;
+        worst = std::max(worst, std::abs(p_sph - p_ref));
+        EXPECT_LE(std::abs(p_sph - p_ref), tolerance) << "layer at y = " << y << " m";
+    }
+    std::printf("[hydrostatic] worst layer error %.2f%% of rho0 g H over %d layers (tolerance 2%%)\n",
+                100.0 * worst / scale, checked);
+    EXPECT_GE(checked, 30) << "too few layers judged; the column did not settle to about 40 layers";
+    EXPECT_EQ(count_outside_domain(sim), 0u);
+}
+
+}  // namespace
