@@ -147,6 +147,7 @@ public:
     SolverReport solver_report() const;
 
 private:
+    std::unique_ptr<JobSystem> owned_jobs_;  // serial job system when none was injected
     std::unique_ptr<SimulationImpl> impl_;
 };
 

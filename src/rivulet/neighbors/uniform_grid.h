@@ -1,0 +1,112 @@
+// Uniform-grid neighbour search with cell size = kernel support radius.
+//
+// Every step the grid is rebuilt by a counting sort of particles by cell index (x fastest); the caller
+// then reorders all particle attributes into that order, so the particles of a cell, and of a whole row of
+// three neighbouring cells, are contiguous in memory. A neighbour query is therefore 3 contiguous index
+// ranges in 2D and 9 in 3D: no neighbour lists, no per-particle heap objects.
+//
+//     rivulet::UniformGrid<2> grid;
+//     grid.init(lower_corner, upper_corner, support_radius);
+//     grid.sort(positions, n, order);           // order[k] = old index of the k-th particle in cell order
+//     // ... reorder every attribute by `order`, then:
+//     grid.for_each_range(x_i, [&](uint32_t begin, uint32_t end) { for (j = begin..end) ... });
+#pragma once
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <vector>
+
+#include "math/vec.h"
+
+namespace rivulet {
+
+/// A uniform grid over a fixed box whose cells hold contiguous ranges of cell-sorted particles.
+template <int D>
+class UniformGrid {
+public:
+    /// Covers [lower, upper] with cubic cells of edge `cell_size` (m). Positions outside are clamped into
+    /// the border cells, which keeps queries correct; callers treat them as having left the domain.
+    void init(const Vec<D>& lower, const Vec<D>& upper, float cell_size) {
+        origin_ = lower;
+        cell_size_ = cell_size;
+        inv_cell_ = 1.0f / cell_size;
+        size_t cells = 1;
+        for (int a = 0; a < D; ++a) {
+            dims_[a] = std::max(1, static_cast<int>(std::ceil((upper[a] - lower[a]) * inv_cell_)));
+            cells *= static_cast<size_t>(dims_[a]);
+        }
+        cell_start_.assign(cells + 1, 0);
+    }
+
+    /// Number of cells.
+    size_t cell_count() const { return cell_start_.size() - 1; }
+    /// Cells along an axis.
+    int dim(int axis) const { return dims_[axis]; }
+    /// Cell edge length (m).
+    float cell_size() const { return cell_size_; }
+    /// Bytes held by the grid.
+    size_t memory_bytes() const { return cell_start_.capacity() * sizeof(uint32_t); }
+
+    /// Integer cell coordinate of x along an axis, clamped to the grid.
+    int coord(const Vec<D>& x, int axis) const {
+        const int c = static_cast<int>(std::floor((x[axis] - origin_[axis]) * inv_cell_));
+        return std::min(std::max(c, 0), dims_[axis] - 1);
+    }
+    /// Linear cell index of x (x fastest, then y, then z).
+    uint32_t cell_of(const Vec<D>& x) const {
+        uint32_t idx = static_cast<uint32_t>(coord(x, D - 1));
+        for (int a = D - 2; a >= 0; --a) idx = idx * static_cast<uint32_t>(dims_[a]) + static_cast<uint32_t>(coord(x, a));
+        return idx;
+    }
+
+    /// Counting sort of n particles by cell. Fills `order` with the old index of each particle in cell
+    /// order (stable: particles keep their relative order within a cell) and the cell ranges. `keys` is
+    /// scratch space of n entries.
+    void sort(const Vec<D>* x, size_t n, std::vector<uint32_t>& order, std::vector<uint32_t>& keys) {
+        order.resize(n);
+        keys.resize(n);
+        std::fill(cell_start_.begin(), cell_start_.end(), 0u);
+        for (size_t i = 0; i < n; ++i) {
+            keys[i] = cell_of(x[i]);
+            ++cell_start_[keys[i] + 1];
+        }
+        for (size_t c = 1; c < cell_start_.size(); ++c) cell_start_[c] += cell_start_[c - 1];
+        // Scatter using cell_start_ as running cursors, then shift the cursors back into starts.
+        for (size_t i = 0; i < n; ++i) order[cell_start_[keys[i]]++] = static_cast<uint32_t>(i);
+        for (size_t c = cell_start_.size() - 1; c > 0; --c) cell_start_[c] = cell_start_[c - 1];
+        cell_start_[0] = 0;
+    }
+
+    /// Calls f(begin, end) for each contiguous range of sorted particles in the 3^D cells around x.
+    template <class F>
+    void for_each_range(const Vec<D>& x, F&& f) const {
+        int c[D];
+        for (int a = 0; a < D; ++a) c[a] = coord(x, a);
+        const int x0 = std::max(c[0] - 1, 0);
+        const int x1 = std::min(c[0] + 1, dims_[0] - 1);
+        if constexpr (D == 2) {
+            for (int y = std::max(c[1] - 1, 0); y <= std::min(c[1] + 1, dims_[1] - 1); ++y) {
+                const size_t row = static_cast<size_t>(y) * dims_[0];
+                const uint32_t b = cell_start_[row + x0], e = cell_start_[row + x1 + 1];
+                if (b < e) f(b, e);
+            }
+        } else {
+            for (int z = std::max(c[2] - 1, 0); z <= std::min(c[2] + 1, dims_[2] - 1); ++z) {
+                for (int y = std::max(c[1] - 1, 0); y <= std::min(c[1] + 1, dims_[1] - 1); ++y) {
+                    const size_t row = (static_cast<size_t>(z) * dims_[1] + y) * dims_[0];
+                    const uint32_t b = cell_start_[row + x0], e = cell_start_[row + x1 + 1];
+                    if (b < e) f(b, e);
+                }
+            }
+        }
+    }
+
+private:
+    Vec<D> origin_{};
+    float cell_size_ = 1.0f;
+    float inv_cell_ = 1.0f;
+    int dims_[D] = {};
+    std::vector<uint32_t> cell_start_;  // cell c holds sorted particles [cell_start_[c], cell_start_[c+1])
+};
+
+}  // namespace rivulet

@@ -1,0 +1,200 @@
+#include "simulation.h"
+
+#include <cmath>
+
+#include "params.h"
+#include "solvers/pressure_solver.h"
+#include "world.h"
+
+namespace rivulet {
+
+/// Dimension-independent face of a World<D> and its solver.
+class SimulationImpl {
+public:
+    virtual ~SimulationImpl() = default;
+    virtual StepResult step(double dt_cap) = 0;
+    virtual void update(const SimulationDef& def) = 0;
+    virtual const SimulationDef& def() const = 0;
+    virtual void set_user_force(UserForce f) = 0;
+    virtual double time() const = 0;
+    virtual uint64_t steps() const = 0;
+    virtual double dt() const = 0;
+    virtual double mass() const = 0;
+    virtual double support_radius() const = 0;
+    virtual size_t fluid_count() const = 0;
+    virtual size_t boundary_count() const = 0;
+    virtual size_t memory_bytes() const = 0;
+    virtual const float* positions() const = 0;
+    virtual const float* velocities() const = 0;
+    virtual const float* densities() const = 0;
+    virtual const float* pressures() const = 0;
+    virtual const uint32_t* ids() const = 0;
+    virtual const float* boundary_positions() const = 0;
+    virtual void compute_field(Field f, float* out) const = 0;
+    virtual Stats stats() const = 0;
+    virtual SolverReport report() const = 0;
+
+    StepResult failure;  ///< Set once a step has failed; later steps return it.
+};
+
+namespace {
+
+void check_def(const SimulationDef& def) {
+    std::vector<std::string> problems = validate_def(def);
+    if (!find_solver(def.solver.name)) {
+        std::string valid;
+        for (const std::string& n : solver_names()) valid += (valid.empty() ? "" : ", ") + n;
+        problems.push_back("unknown solver.name \"" + def.solver.name + "\"; valid: " + valid);
+    }
+    if (!problems.empty()) {
+        std::string msg;
+        for (const std::string& p : problems) msg += (msg.empty() ? "" : "\n") + p;
+        throw SetupError(msg);
+    }
+}
+
+template <int D>
+std::unique_ptr<PressureSolver<D>> make_solver(const SolverEntry& e, World<D>& w);
+template <>
+std::unique_ptr<PressureSolver<2>> make_solver<2>(const SolverEntry& e, World<2>& w) { return e.make2(w); }
+template <>
+std::unique_ptr<PressureSolver<3>> make_solver<3>(const SolverEntry& e, World<3>& w) { return e.make3(w); }
+
+template <int D>
+class SimulationImplD final : public SimulationImpl {
+public:
+    SimulationImplD(const SimulationDef& def, JobSystem& jobs) : world_(def, jobs) {
+        solver_ = make_solver<D>(*find_solver(def.solver.name), world_);
+    }
+    StepResult step(double dt_cap) override { return solver_->step(world_, dt_cap); }
+    void update(const SimulationDef& def) override {
+        const std::string old_solver = world_.def.solver.name;
+        world_.configure(def);
+        if (def.solver.name != old_solver) solver_ = make_solver<D>(*find_solver(def.solver.name), world_);
+    }
+    const SimulationDef& def() const override { return world_.def; }
+    void set_user_force(UserForce f) override { world_.user_force = std::move(f); }
+    double time() const override { return world_.time; }
+    uint64_t steps() const override { return world_.steps; }
+    double dt() const override { return world_.dt; }
+    double mass() const override { return world_.c.mass; }
+    double support_radius() const override { return world_.c.H; }
+    size_t fluid_count() const override { return world_.fluid.size(); }
+    size_t boundary_count() const override { return world_.boundary.size(); }
+    size_t memory_bytes() const override { return world_.memory_bytes(); }
+    const float* positions() const override { return reinterpret_cast<const float*>(world_.fluid.x.data()); }
+    const float* velocities() const override { return reinterpret_cast<const float*>(world_.fluid.v.data()); }
+    const float* densities() const override { return world_.fluid.rho.data(); }
+    const float* pressures() const override { return world_.fluid.p.data(); }
+    const uint32_t* ids() const override { return world_.fluid.id.data(); }
+    const float* boundary_positions() const override { return reinterpret_cast<const float*>(world_.boundary.x.data()); }
+    void compute_field(Field f, float* out) const override { world_.compute_field(f, out); }
+    Stats stats() const override { return world_.stats(); }
+    SolverReport report() const override { return solver_->report(); }
+
+private:
+    World<D> world_;
+    std::unique_ptr<PressureSolver<D>> solver_;
+};
+
+}  // namespace
+
+Simulation::Simulation(const SimulationDef& def, JobSystem* jobs) {
+    check_def(def);
+    if (!jobs) {
+        owned_jobs_ = std::make_unique<SerialJobSystem>();
+        jobs = owned_jobs_.get();
+    }
+    if (def.dimension == 2) impl_ = std::make_unique<SimulationImplD<2>>(def, *jobs);
+    else impl_ = std::make_unique<SimulationImplD<3>>(def, *jobs);
+}
+
+Simulation::~Simulation() = default;
+Simulation::Simulation(Simulation&&) noexcept = default;
+Simulation& Simulation::operator=(Simulation&&) noexcept = default;
+
+StepResult Simulation::step() {
+    if (!impl_->failure.ok) return impl_->failure;
+    StepResult r = impl_->step(impl_->def().solver.dt_max);
+    if (!r.ok) impl_->failure = r;
+    return r;
+}
+
+StepResult Simulation::advance_to(double t) {
+    StepResult r;
+    while (impl_->time() < t) {
+        if (!impl_->failure.ok) return impl_->failure;
+        const double remaining = t - impl_->time();
+        // Land on t: cap the step at what remains; a remainder below dt_min is treated as arrived.
+        if (remaining < impl_->def().solver.dt_min) break;
+        r = impl_->step(remaining);
+        if (!r.ok) {
+            impl_->failure = r;
+            return r;
+        }
+    }
+    return r;
+}
+
+void Simulation::update(const SimulationDef& def) {
+    SimulationDef merged = def;
+    // Geometry cannot change without rebuilding; validate the definition as it will be used.
+    const SimulationDef& cur = impl_->def();
+    merged.dimension = cur.dimension;
+    merged.particle_spacing = cur.particle_spacing;
+    merged.domain = cur.domain;
+    merged.fluid_blocks = cur.fluid_blocks;
+    merged.obstacles = cur.obstacles;
+    merged.fluid.kernel.support_ratio = cur.fluid.kernel.support_ratio;
+    check_def(merged);
+    impl_->update(merged);
+}
+
+const SimulationDef& Simulation::def() const { return impl_->def(); }
+void Simulation::set_user_force(UserForce force) { impl_->set_user_force(std::move(force)); }
+int Simulation::dimension() const { return impl_->def().dimension; }
+double Simulation::time() const { return impl_->time(); }
+uint64_t Simulation::step_count() const { return impl_->steps(); }
+double Simulation::last_dt() const { return impl_->dt(); }
+double Simulation::particle_mass() const { return impl_->mass(); }
+double Simulation::support_radius() const { return impl_->support_radius(); }
+size_t Simulation::fluid_count() const { return impl_->fluid_count(); }
+size_t Simulation::boundary_count() const { return impl_->boundary_count(); }
+size_t Simulation::memory_bytes() const { return impl_->memory_bytes(); }
+const float* Simulation::positions() const { return impl_->positions(); }
+const float* Simulation::velocities() const { return impl_->velocities(); }
+const float* Simulation::densities() const { return impl_->densities(); }
+const float* Simulation::pressures() const { return impl_->pressures(); }
+const uint32_t* Simulation::ids() const { return impl_->ids(); }
+const float* Simulation::boundary_positions() const { return impl_->boundary_positions(); }
+void Simulation::compute_field(Field field, float* out) const { impl_->compute_field(field, out); }
+Stats Simulation::stats() const { return impl_->stats(); }
+SolverReport Simulation::solver_report() const { return impl_->report(); }
+
+UserForce make_pointer_force(const PointerForce& force) {
+    return [force](const UserForceArgs& args) {
+        const int D = args.dimension;
+        const double R = force.radius;
+        for (size_t i = 0; i < args.count; ++i) {
+            const float* x = args.positions + i * D;
+            double d[3] = {0, 0, 0}, r2 = 0.0;
+            for (int a = 0; a < D; ++a) {
+                d[a] = x[a] - force.center[a];
+                r2 += d[a] * d[a];
+            }
+            if (r2 >= R * R) continue;
+            const double r = std::sqrt(r2);
+            const double fall = (1.0 - r / R) * (1.0 - r / R);  // smooth to zero at the radius
+            const float* v = args.velocities + i * D;
+            float* acc = args.accelerations + i * D;
+            for (int a = 0; a < D; ++a) {
+                const double dir = r > 1e-12 ? d[a] / r : 0.0;
+                acc[a] += static_cast<float>(fall * (force.strength * dir + force.drag * (force.velocity[a] - v[a])));
+            }
+        }
+    };
+}
+
+const char* version() { return RIVULET_VERSION; }
+
+}  // namespace rivulet

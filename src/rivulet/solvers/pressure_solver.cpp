@@ -1,0 +1,94 @@
+#include "solvers/pressure_solver.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+
+namespace rivulet {
+
+template <int D>
+StepResult step_failure(const World<D>& world, const std::string& cause) {
+    char head[96];
+    std::snprintf(head, sizeof head, "blew up at t = %.6g s (step %llu): ", world.time,
+                  static_cast<unsigned long long>(world.steps));
+    StepResult r;
+    r.ok = false;
+    r.message = head + cause;
+    return r;
+}
+
+template <int D>
+void density_error(const World<D>& world, double& average, double& maximum) {
+    const size_t n = world.fluid.size();
+    const size_t chunks = chunk_count(n, kGrain);
+    std::vector<double> sum(chunks, 0.0), mx(chunks, 0.0);
+    const double inv_rho0 = 1.0 / world.c.rest_density;
+    parallel_for(*world.jobs, n, kGrain, [&](size_t b, size_t e) {
+        double s = 0.0, m = 0.0;
+        for (size_t i = b; i < e; ++i) {
+            const double err = std::max(0.0, world.fluid.rho[i] * inv_rho0 - 1.0);
+            s += err;
+            m = std::max(m, err);
+        }
+        sum[b / kGrain] = s;
+        mx[b / kGrain] = m;
+    });
+    double s = 0.0, m = 0.0;
+    for (size_t k = 0; k < chunks; ++k) {
+        s += sum[k];
+        m = std::max(m, mx[k]);
+    }
+    average = n ? s / static_cast<double>(n) : 0.0;
+    maximum = m;
+}
+
+template <int D>
+double allowed_dt(const World<D>& world, double signal_speed) {
+    float vmax = 0.0f, amax = 0.0f;
+    world.max_speed_and_acceleration(vmax, amax);
+    double dt = world.common_dt_limit(amax);
+    const double speed = signal_speed + vmax;
+    if (speed > 0.0) dt = std::min(dt, world.def.solver.cfl * world.c.h / speed);
+    return dt;
+}
+
+template <int D>
+StepResult finish_step(World<D>& world, double signal_speed, double dt_cap) {
+    const std::string bad = world.check_accelerations();
+    if (!bad.empty()) return step_failure(world, bad);
+    float vmax = 0.0f, amax = 0.0f;
+    world.max_speed_and_acceleration(vmax, amax);
+    double dt = world.common_dt_limit(amax);
+    if (signal_speed + vmax > 0.0) dt = std::min(dt, world.def.solver.cfl * world.c.h / (signal_speed + vmax));
+    if (dt < world.def.solver.dt_min) {
+        char msg[200];
+        std::snprintf(msg, sizeof msg,
+                      "time step %.3g s fell below solver.dt_min = %.3g s (max speed %.3g m/s, max acceleration %.3g m/s^2)",
+                      dt, world.def.solver.dt_min, vmax, amax);
+        return step_failure(world, msg);
+    }
+    const double taken = std::min(dt, dt_cap);
+    world.kick_drift(static_cast<float>(taken));
+    const std::string escaped = world.check_positions();
+    if (!escaped.empty()) {
+        world.undo_kick_drift(static_cast<float>(taken));  // keep the last good state
+        return step_failure(world, escaped);
+    }
+    world.time += taken;
+    world.dt = taken;
+    ++world.steps;
+    StepResult r;
+    r.dt = taken;
+    return r;
+}
+
+template StepResult step_failure<2>(const World<2>&, const std::string&);
+template StepResult step_failure<3>(const World<3>&, const std::string&);
+template void density_error<2>(const World<2>&, double&, double&);
+template void density_error<3>(const World<3>&, double&, double&);
+template double allowed_dt<2>(const World<2>&, double);
+template double allowed_dt<3>(const World<3>&, double);
+template StepResult finish_step<2>(World<2>&, double, double);
+template StepResult finish_step<3>(World<3>&, double, double);
+
+}  // namespace rivulet

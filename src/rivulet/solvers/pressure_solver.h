@@ -1,0 +1,66 @@
+// The pressure-solver interface and the registry of solvers by name.
+//
+// A solver owns the whole time step of a World: it calls the shared building blocks (neighbour search,
+// density, non-pressure forces, integration) and enforces incompressibility its own way. Adding a solver
+// means one new file named after its paper plus one line in solver_registry.cpp; nothing else changes.
+//
+//     const rivulet::SolverEntry* e = rivulet::find_solver("wcsph");
+//     std::unique_ptr<rivulet::PressureSolver<2>> solver = e->make2(world);
+//     rivulet::StepResult r = solver->step(world, max_dt);
+#pragma once
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "simulation.h"
+#include "world.h"
+
+namespace rivulet {
+
+/// One pressure solver for D-dimensional worlds.
+template <int D>
+class PressureSolver {
+public:
+    virtual ~PressureSolver() = default;
+    /// Advances the world by one step no longer than dt_cap (s). On failure the world keeps its last good
+    /// state and the result says when and why.
+    virtual StepResult step(World<D>& world, double dt_cap) = 0;
+    /// What the last step did.
+    SolverReport report() const { return report_; }
+
+protected:
+    SolverReport report_;
+};
+
+/// A registered solver: its name, a description and factories for 2D and 3D worlds.
+struct SolverEntry {
+    const char* name;         ///< Name used in scenes (`solver.name`).
+    const char* description;  ///< One line with the method and its paper.
+    std::unique_ptr<PressureSolver<2>> (*make2)(World<2>&);  ///< Factory for 2D.
+    std::unique_ptr<PressureSolver<3>> (*make3)(World<3>&);  ///< Factory for 3D.
+};
+
+/// All registered solvers, in the order they are presented to users.
+const std::vector<SolverEntry>& solver_registry();
+/// The entry for a name, or nullptr.
+const SolverEntry* find_solver(const std::string& name);
+
+/// Builds a failure result for the world's current time: "t = 0.1234 s (step 56): <cause>".
+template <int D>
+StepResult step_failure(const World<D>& world, const std::string& cause);
+
+/// Largest compression max(0, rho/rho0 - 1) and the mean compression over fluid particles.
+template <int D>
+void density_error(const World<D>& world, double& average, double& maximum);
+
+/// The shared end of every solver's step: checks the accelerations, chooses dt from the common limits and
+/// the CFL condition dt <= cfl h / (signal_speed + v_max) (signal_speed = c0 for WCSPH, 0 for the
+/// incompressible solvers), integrates with kick_drift and checks positions (undoing the step if bad).
+template <int D>
+StepResult finish_step(World<D>& world, double signal_speed, double dt_cap);
+
+/// The time step the CFL and common conditions allow for the current accelerations (s).
+template <int D>
+double allowed_dt(const World<D>& world, double signal_speed);
+
+}  // namespace rivulet

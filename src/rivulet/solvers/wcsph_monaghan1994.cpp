@@ -1,0 +1,48 @@
+// Weakly compressible SPH: Monaghan (1994), "Simulating free surface flows with SPH", J. Comput. Phys.
+// 110, 399-406, with the Tait equation of state as used by Becker & Teschner (2007), "Weakly compressible
+// SPH for free surface flows", SCA. Density by summation, pressure from the EoS, the symmetric pressure
+// force, symplectic Euler, and a CFL step on the speed of sound: dt <= cfl h / (c0 + v_max).
+#include <algorithm>
+#include <cstdio>
+#include <memory>
+
+#include "solvers/pressure_solver.h"
+
+namespace rivulet {
+
+namespace {
+
+template <int D>
+class Wcsph final : public PressureSolver<D> {
+public:
+    StepResult step(World<D>& w, double dt_cap) override {
+        w.sort_particles();
+        w.compute_density();
+        double avg = 0.0, max = 0.0;
+        density_error(w, avg, max);
+        this->report_ = SolverReport{0, 0, avg};
+        if (max > w.def.solver.blowup_density_error) {
+            char msg[160];
+            std::snprintf(msg, sizeof msg, "density error %.3g exceeds solver.blowup_density_error = %.3g", max,
+                          w.def.solver.blowup_density_error);
+            return step_failure(w, msg);
+        }
+        w.apply_eos();
+        w.compute_non_pressure_accelerations();
+        w.add_pressure_accelerations();
+        return finish_step(w, w.c.eos.speed_of_sound, dt_cap);
+    }
+};
+
+template <int D>
+std::unique_ptr<PressureSolver<D>> make(World<D>&) { return std::make_unique<Wcsph<D>>(); }
+
+}  // namespace
+
+/// Registry entry for the weakly compressible solver.
+SolverEntry wcsph_solver_entry() {
+    return {"wcsph", "weakly compressible SPH, Tait equation of state (Monaghan 1994; Becker & Teschner 2007)",
+            &make<2>, &make<3>};
+}
+
+}  // namespace rivulet

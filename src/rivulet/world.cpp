@@ -1,0 +1,501 @@
+#include "world.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+
+#include "boundaries/boundary_akinci2012.h"
+#include "viscosity/viscosity_monaghan1992.h"
+#include "viscosity/viscosity_morris1997.h"
+#include "viscosity/xsph_monaghan1989.h"
+
+namespace rivulet {
+
+namespace {
+
+template <int D>
+Vec<D> to_vec(const Vec3d& v) {
+    Vec<D> r;
+    for (int a = 0; a < D; ++a) r[a] = static_cast<float>(v[a]);
+    return r;
+}
+
+template <class T>
+size_t bytes_of(const std::vector<T>& v) { return v.capacity() * sizeof(T); }
+
+// Gathers v into cell order: out[k] = v[order[k]].
+template <class T>
+void gather(JobSystem& jobs, std::vector<T>& v, const std::vector<uint32_t>& order, std::vector<T>& scratch) {
+    scratch.resize(v.size());
+    parallel_for(jobs, v.size(), 4 * kGrain, [&](size_t b, size_t e) {
+        for (size_t k = b; k < e; ++k) scratch[k] = v[order[k]];
+    });
+    v.swap(scratch);
+}
+
+}  // namespace
+
+template <int D>
+World<D>::World(const SimulationDef& d, JobSystem& j) : def(d), jobs(&j) {
+    time = def.start_time;
+    build_particles();
+    configure(def);
+    sort_particles();
+    compute_density();
+    apply_eos();
+}
+
+// Number of boundary layers: enough to fill the kernel support behind a wall.
+static int boundary_layers(double support_ratio) { return std::max(1, static_cast<int>(std::ceil(support_ratio - 1e-6))); }
+
+template <int D>
+void World<D>::build_particles() {
+    const float dx = static_cast<float>(def.particle_spacing);
+    const int layers = boundary_layers(def.fluid.kernel.support_ratio);
+    const Vec<D> lower = to_vec<D>(def.domain.min), upper = to_vec<D>(def.domain.max);
+
+    // Fluid: each block on its own lattice, minus what falls within half a spacing of an obstacle.
+    for (const FluidBlockDef& block : def.fluid_blocks) {
+        const float s = dx * static_cast<float>(block.spacing_scale);
+        int n[3] = {1, 1, 1};
+        for (int a = 0; a < D; ++a)
+            n[a] = std::max(0, static_cast<int>(std::floor((block.max[a] - block.min[a]) / s + 1e-4)));
+        const Vec<D> vel = to_vec<D>(block.velocity);
+        for (int k = 0; k < (D == 3 ? n[2] : 1); ++k)
+            for (int jj = 0; jj < n[1]; ++jj)
+                for (int i = 0; i < n[0]; ++i) {
+                    const int idx[3] = {i, jj, k};
+                    Vec<D> x;
+                    for (int a = 0; a < D; ++a)
+                        x[a] = static_cast<float>(block.min[a]) + (static_cast<float>(idx[a]) + 0.5f) * s;
+                    bool blocked = false;
+                    for (const ObstacleDef& o : def.obstacles)
+                        if (obstacle_signed_distance<D>(o, x) < 0.5f * dx * 0.999f) blocked = true;
+                    if (blocked) continue;
+                    fluid.x.push_back(x);
+                    fluid.v.push_back(vel);
+                }
+    }
+    const size_t n = fluid.x.size();
+    fluid.a.assign(n, Vec<D>{});
+    fluid.rho.assign(n, static_cast<float>(def.fluid.rest_density));
+    fluid.p.assign(n, 0.0f);
+    fluid.id.resize(n);
+    for (size_t i = 0; i < n; ++i) fluid.id[i] = static_cast<uint32_t>(i);
+
+    // Boundary: domain walls and obstacle shells.
+    boundary.x = sample_box_walls<D>(lower, upper, dx, layers);
+    for (const ObstacleDef& o : def.obstacles) {
+        std::vector<Vec<D>> shell = sample_obstacle<D>(o, dx, layers);
+        boundary.x.insert(boundary.x.end(), shell.begin(), shell.end());
+    }
+
+    // Grids cover the domain, the wall layers and one cell of slack.
+    const float H = static_cast<float>(def.fluid.kernel.support_ratio * def.particle_spacing);
+    const Vec<D> margin = Vec<D>::splat(static_cast<float>(layers) * dx + H);
+    grid.init(lower - margin, upper + margin, H);
+    boundary.grid = grid;
+    std::vector<uint32_t> order, keys;
+    boundary.grid.sort(boundary.x.data(), boundary.x.size(), order, keys);
+    std::vector<Vec<D>> sorted(boundary.x.size());
+    for (size_t k = 0; k < order.size(); ++k) sorted[k] = boundary.x[order[k]];
+    boundary.x.swap(sorted);
+    boundary.volume.assign(boundary.x.size(), 0.0f);
+
+    // Virtual rest-lattice fluid in a band of one support radius along walls and obstacles.
+    int cells[3] = {1, 1, 1};
+    for (int a = 0; a < D; ++a) cells[a] = std::max(1, static_cast<int>(std::lround((upper[a] - lower[a]) / dx)));
+    std::vector<Vec<D>> band;
+    for (int k = 0; k < (D == 3 ? cells[2] : 1); ++k)
+        for (int jj = 0; jj < cells[1]; ++jj)
+            for (int i = 0; i < cells[0]; ++i) {
+                const int idx[3] = {i, jj, k};
+                Vec<D> x;
+                float wall = 1e30f;
+                for (int a = 0; a < D; ++a) {
+                    const float s = (upper[a] - lower[a]) / static_cast<float>(cells[a]);
+                    x[a] = lower[a] + (static_cast<float>(idx[a]) + 0.5f) * s;
+                    wall = std::min(wall, std::min(x[a] - lower[a], upper[a] - x[a]));
+                }
+                bool near = wall < H, blocked = false;
+                for (const ObstacleDef& o : def.obstacles) {
+                    const float d = obstacle_signed_distance<D>(o, x);
+                    if (d < 0.5f * dx * 0.999f) blocked = true;
+                    if (d < H) near = true;
+                }
+                if (near && !blocked) band.push_back(x);
+            }
+    boundary.virtual_grid = grid;
+    boundary.virtual_grid.sort(band.data(), band.size(), order, keys);
+    boundary.virtual_fluid.resize(band.size());
+    for (size_t k = 0; k < order.size(); ++k) boundary.virtual_fluid[k] = band[order[k]];
+}
+
+template <int D>
+void World<D>::configure(const SimulationDef& d) {
+    // Geometry stays as built; everything else may change at run time.
+    const SimulationDef geometry = def;
+    def = d;
+    def.dimension = geometry.dimension;
+    def.particle_spacing = geometry.particle_spacing;
+    def.domain = geometry.domain;
+    def.fluid_blocks = geometry.fluid_blocks;
+    def.obstacles = geometry.obstacles;
+    def.fluid.kernel.support_ratio = geometry.fluid.kernel.support_ratio;
+
+    c.spacing = static_cast<float>(def.particle_spacing);
+    c.H = static_cast<float>(def.fluid.kernel.support_ratio * def.particle_spacing);
+    c.h = 0.5f * c.H;
+    c.kernel = Kernel<D>(def.fluid.kernel.name == "wendland_c2" ? KernelType::wendland_c2 : KernelType::cubic_spline, c.H);
+    c.rest_density = static_cast<float>(def.fluid.rest_density);
+    c.eos.type = def.fluid.eos.name == "linear" ? EosType::linear : EosType::tait;
+    c.eos.rest_density = c.rest_density;
+    c.eos.speed_of_sound = static_cast<float>(def.fluid.eos.speed_of_sound);
+    c.eos.gamma = static_cast<float>(def.fluid.eos.gamma);
+    c.eos.clamp_negative = def.fluid.eos.clamp_negative_pressure;
+    const std::string& model = def.fluid.viscosity.model;
+    c.viscosity = model == "laminar" ? ViscosityModel::laminar : model == "none" ? ViscosityModel::none : ViscosityModel::artificial;
+    c.alpha = static_cast<float>(def.fluid.viscosity.alpha);
+    c.nu = static_cast<float>(def.fluid.viscosity.kinematic);
+    c.boundary_alpha = static_cast<float>(def.fluid.viscosity.boundary_alpha);
+    c.xsph = static_cast<float>(def.fluid.viscosity.xsph);
+    c.surface_tension = static_cast<float>(def.fluid.surface_tension);
+    c.gravity = to_vec<D>(def.gravity);
+    c.lower = to_vec<D>(def.domain.min);
+    c.upper = to_vec<D>(def.domain.max);
+
+    // Mass such that a particle in a full lattice at the scene spacing has exactly the rest density
+    // (the kernel sum over a lattice is within a few per cent of 1 / spacing^D, not exactly).
+    const int reach = static_cast<int>(std::ceil(def.fluid.kernel.support_ratio)) + 1;
+    double lattice_sum = 0.0;
+    for (int k = (D == 3 ? -reach : 0); k <= (D == 3 ? reach : 0); ++k)
+        for (int jj = -reach; jj <= reach; ++jj)
+            for (int i = -reach; i <= reach; ++i) {
+                const double r = c.spacing * std::sqrt(static_cast<double>(i * i + jj * jj + k * k));
+                lattice_sum += c.kernel.value(static_cast<float>(r));
+            }
+    c.mass = static_cast<float>(c.rest_density / lattice_sum);
+    if (c.xsph > 0.0f) xsph_dv.assign(fluid.size(), Vec<D>{});
+    else xsph_dv.clear();
+    compute_boundary_volumes();
+}
+
+template <int D>
+void World<D>::compute_boundary_volumes() {
+    const Kernel<D>& W = c.kernel;
+    parallel_for(*jobs, boundary.size(), kGrain, [&](size_t b0, size_t b1) {
+        for (size_t b = b0; b < b1; ++b) {
+            // Akinci et al. (2012), eq. (4): V_b = 1 / sum_k W_bk over boundary neighbours, here with the
+            // rest-lattice fluid side included (see BoundaryParticles::virtual_fluid).
+            const Vec<D> xb = boundary.x[b];
+            float sum = 0.0f;
+            for_each_boundary_neighbor(xb, [&](uint32_t, const Vec<D>&, float r2) { sum += W.value(std::sqrt(r2)); });
+            const float H2 = c.H * c.H;
+            boundary.virtual_grid.for_each_range(xb, [&](uint32_t v0, uint32_t v1) {
+                for (uint32_t v = v0; v < v1; ++v) {
+                    const float r2 = length_squared(xb - boundary.virtual_fluid[v]);
+                    if (r2 < H2) sum += W.value(std::sqrt(r2));
+                }
+            });
+            boundary.volume[b] = 1.0f / sum;
+        }
+    });
+}
+
+template <int D>
+void World<D>::sort_particles() {
+    grid.sort(fluid.x.data(), fluid.size(), order_, keys_);
+    gather(*jobs, fluid.x, order_, scratch_vec_);
+    gather(*jobs, fluid.v, order_, scratch_vec_);
+    gather(*jobs, fluid.a, order_, scratch_vec_);
+    gather(*jobs, fluid.rho, order_, scratch_float_);
+    gather(*jobs, fluid.p, order_, scratch_float_);
+    gather(*jobs, fluid.id, order_, scratch_id_);
+    for (auto& attr : extra_) gather(*jobs, attr, order_, scratch_float_);
+}
+
+template <int D>
+size_t World<D>::add_attribute(float initial) {
+    extra_.emplace_back(fluid.size(), initial);
+    return extra_.size() - 1;
+}
+
+template <int D>
+void World<D>::compute_density() {
+    const Kernel<D>& W = c.kernel;
+    const float m = c.mass, rho0 = c.rest_density;
+    parallel_for(*jobs, fluid.size(), kGrain, [&](size_t b, size_t e) {
+        for (size_t i = b; i < e; ++i) {
+            const Vec<D> xi = fluid.x[i];
+            float fluid_sum = 0.0f, boundary_sum = 0.0f;
+            for_each_fluid_neighbor(xi, [&](uint32_t, const Vec<D>&, float r2) { fluid_sum += W.value(std::sqrt(r2)); });
+            for_each_boundary_neighbor(xi, [&](uint32_t k, const Vec<D>&, float r2) {
+                boundary_sum += boundary.volume[k] * W.value(std::sqrt(r2));
+            });
+            fluid.rho[i] = m * fluid_sum + rho0 * boundary_sum;
+        }
+    });
+}
+
+template <int D>
+void World<D>::apply_eos() {
+    parallel_for(*jobs, fluid.size(), 4 * kGrain, [&](size_t b, size_t e) {
+        for (size_t i = b; i < e; ++i) fluid.p[i] = c.eos.pressure(fluid.rho[i]);
+    });
+}
+
+template <int D>
+void World<D>::compute_non_pressure_accelerations() {
+    const Kernel<D>& W = c.kernel;
+    const float m = c.mass, rho0 = c.rest_density, h = c.h;
+    const float c0 = c.eos.speed_of_sound;
+    const ViscosityModel model = c.viscosity;
+    const bool xsph = c.xsph > 0.0f;
+    if (xsph && xsph_dv.size() != fluid.size()) xsph_dv.assign(fluid.size(), Vec<D>{});
+    parallel_for(*jobs, fluid.size(), kGrain, [&](size_t b, size_t e) {
+        for (size_t i = b; i < e; ++i) {
+            const Vec<D> xi = fluid.x[i], vi = fluid.v[i];
+            const float rhoi = fluid.rho[i];
+            Vec<D> ai = c.gravity;
+            Vec<D> dv{};
+            if (model != ViscosityModel::none || xsph) {
+                for_each_fluid_neighbor(xi, [&](uint32_t j, const Vec<D>& xij, float r2) {
+                    if (r2 <= 0.0f) return;
+                    const Vec<D> vij = vi - fluid.v[j];
+                    const float r = std::sqrt(r2);
+                    if (model == ViscosityModel::artificial) {
+                        const float pi = artificial_viscosity_pi(xij, vij, r2, h, c.alpha, c0, 0.5f * (rhoi + fluid.rho[j]));
+                        if (pi != 0.0f) ai -= W.gradient(xij, r) * (m * pi);
+                    } else if (model == ViscosityModel::laminar) {
+                        ai += laminar_viscosity_morris1997(xij, vij, W.gradient(xij, r), r2, h, c.nu, m, rhoi, fluid.rho[j]);
+                    }
+                    if (xsph) dv += xsph_term(-vij, W.value(r), m, rhoi, fluid.rho[j]);
+                });
+            }
+            if (c.boundary_alpha > 0.0f) {
+                for_each_boundary_neighbor(xi, [&](uint32_t k, const Vec<D>& xik, float r2) {
+                    if (r2 <= 0.0f) return;
+                    const float pi = artificial_viscosity_pi(xik, vi, r2, h, c.boundary_alpha, c0, rhoi);
+                    if (pi != 0.0f) ai -= W.gradient(xik, std::sqrt(r2)) * (rho0 * boundary.volume[k] * pi);
+                });
+            }
+            fluid.a[i] = ai;
+            if (xsph) xsph_dv[i] = dv * c.xsph;
+        }
+    });
+    if (user_force) {
+        UserForceArgs args;
+        args.dimension = D;
+        args.count = fluid.size();
+        args.positions = reinterpret_cast<const float*>(fluid.x.data());
+        args.velocities = reinterpret_cast<const float*>(fluid.v.data());
+        args.accelerations = reinterpret_cast<float*>(fluid.a.data());
+        args.time = time;
+        user_force(args);
+    }
+}
+
+template <int D>
+void World<D>::add_pressure_accelerations() {
+    const Kernel<D>& W = c.kernel;
+    const float m = c.mass, rho0 = c.rest_density;
+    parallel_for(*jobs, fluid.size(), kGrain, [&](size_t b, size_t e) {
+        for (size_t i = b; i < e; ++i) {
+            const Vec<D> xi = fluid.x[i];
+            const float pi_term = fluid.p[i] / (fluid.rho[i] * fluid.rho[i]);
+            Vec<D> ai{};
+            // Monaghan (1992) symmetric form: a_i = -sum_j m_j (p_i/rho_i^2 + p_j/rho_j^2) grad W_ij.
+            for_each_fluid_neighbor(xi, [&](uint32_t j, const Vec<D>& xij, float r2) {
+                if (r2 <= 0.0f) return;
+                const float pj_term = fluid.p[j] / (fluid.rho[j] * fluid.rho[j]);
+                ai -= W.gradient(xij, std::sqrt(r2)) * (m * (pi_term + pj_term));
+            });
+            // Boundary (Akinci et al. 2012) with pressure mirroring: the boundary neighbour acts as fluid of
+            // mass rho0 V_b carrying the particle's own p_i / rho_i^2.
+            if (pi_term != 0.0f) {
+                for_each_boundary_neighbor(xi, [&](uint32_t k, const Vec<D>& xik, float r2) {
+                    if (r2 <= 0.0f) return;
+                    ai -= W.gradient(xik, std::sqrt(r2)) * (rho0 * boundary.volume[k] * 2.0f * pi_term);
+                });
+            }
+            fluid.a[i] += ai;
+        }
+    });
+}
+
+template <int D>
+void World<D>::max_speed_and_acceleration(float& vmax, float& amax) const {
+    const size_t chunks = chunk_count(fluid.size(), kGrain);
+    std::vector<float> v2(chunks, 0.0f), a2(chunks, 0.0f);
+    parallel_for(*jobs, fluid.size(), kGrain, [&](size_t b, size_t e) {
+        float mv = 0.0f, ma = 0.0f;
+        for (size_t i = b; i < e; ++i) {
+            mv = std::max(mv, length_squared(fluid.v[i]));
+            ma = std::max(ma, length_squared(fluid.a[i]));
+        }
+        v2[b / kGrain] = mv;
+        a2[b / kGrain] = ma;
+    });
+    float mv = 0.0f, ma = 0.0f;
+    for (size_t k = 0; k < chunks; ++k) {
+        mv = std::max(mv, v2[k]);
+        ma = std::max(ma, a2[k]);
+    }
+    vmax = std::sqrt(mv);
+    amax = std::sqrt(ma);
+}
+
+template <int D>
+double World<D>::common_dt_limit(float amax) const {
+    double limit = def.solver.dt_max;
+    // Force condition, Monaghan (1992): dt <= 0.25 sqrt(h / |a|_max).
+    if (amax > 0.0f) limit = std::min(limit, 0.25 * std::sqrt(static_cast<double>(c.h) / amax));
+    // Viscous diffusion condition: dt <= 0.125 h^2 / nu.
+    if (c.viscosity == ViscosityModel::laminar && c.nu > 0.0f)
+        limit = std::min(limit, 0.125 * static_cast<double>(c.h) * c.h / c.nu);
+    return limit;
+}
+
+template <int D>
+std::string World<D>::check_accelerations() const {
+    for (size_t i = 0; i < fluid.size(); ++i)
+        for (int a = 0; a < D; ++a)
+            if (!std::isfinite(fluid.a[i][a])) return "non-finite acceleration (NaN or Inf) at particle " + std::to_string(fluid.id[i]);
+    return "";
+}
+
+template <int D>
+void World<D>::kick_drift(float step) {
+    const bool xsph = c.xsph > 0.0f && xsph_dv.size() == fluid.size();
+    parallel_for(*jobs, fluid.size(), 4 * kGrain, [&](size_t b, size_t e) {
+        for (size_t i = b; i < e; ++i) {
+            fluid.v[i] += fluid.a[i] * step;
+            Vec<D> move = fluid.v[i];
+            if (xsph) move += xsph_dv[i];
+            fluid.x[i] += move * step;
+        }
+    });
+}
+
+template <int D>
+void World<D>::undo_kick_drift(float step) {
+    const bool xsph = c.xsph > 0.0f && xsph_dv.size() == fluid.size();
+    parallel_for(*jobs, fluid.size(), 4 * kGrain, [&](size_t b, size_t e) {
+        for (size_t i = b; i < e; ++i) {
+            Vec<D> move = fluid.v[i];
+            if (xsph) move += xsph_dv[i];
+            fluid.x[i] -= move * step;
+            fluid.v[i] -= fluid.a[i] * step;
+        }
+    });
+}
+
+template <int D>
+std::string World<D>::check_positions() const {
+    const int layers = boundary_layers(def.fluid.kernel.support_ratio);
+    const float slack = static_cast<float>(layers) * c.spacing;
+    for (size_t i = 0; i < fluid.size(); ++i)
+        for (int a = 0; a < D; ++a) {
+            const float x = fluid.x[i][a];
+            if (!std::isfinite(x)) return "non-finite position at particle " + std::to_string(fluid.id[i]);
+            if (x < c.lower[a] - slack || x > c.upper[a] + slack)
+                return "particle " + std::to_string(fluid.id[i]) + " went through the walls of the domain";
+        }
+    return "";
+}
+
+template <int D>
+Stats World<D>::stats() const {
+    struct Partial {
+        double err_sum = 0, err_max = 0, ke = 0, pe = 0, v2max = 0, mom[3] = {0, 0, 0};
+    };
+    const size_t chunks = chunk_count(fluid.size(), kGrain);
+    std::vector<Partial> part(chunks);
+    const double m = c.mass, rho0 = c.rest_density;
+    parallel_for(*jobs, fluid.size(), kGrain, [&](size_t b, size_t e) {
+        Partial p;
+        for (size_t i = b; i < e; ++i) {
+            const double err = std::max(0.0, fluid.rho[i] / rho0 - 1.0);
+            p.err_sum += err;
+            p.err_max = std::max(p.err_max, err);
+            double v2 = 0.0, gx = 0.0;
+            for (int a = 0; a < D; ++a) {
+                v2 += static_cast<double>(fluid.v[i][a]) * fluid.v[i][a];
+                gx += static_cast<double>(c.gravity[a]) * fluid.x[i][a];
+                p.mom[a] += m * fluid.v[i][a];
+            }
+            p.ke += 0.5 * m * v2;
+            p.pe -= m * gx;
+            p.v2max = std::max(p.v2max, v2);
+        }
+        part[b / kGrain] = p;
+    });
+    Stats s;
+    s.time = time;
+    s.step = steps;
+    s.dt = dt;
+    s.particles = fluid.size();
+    double err_sum = 0.0, v2max = 0.0;
+    for (const Partial& p : part) {
+        err_sum += p.err_sum;
+        s.density_error_max = std::max(s.density_error_max, p.err_max);
+        s.kinetic_energy += p.ke;
+        s.potential_energy += p.pe;
+        v2max = std::max(v2max, p.v2max);
+        for (int a = 0; a < 3; ++a) s.momentum[a] += p.mom[a];
+    }
+    s.density_error_avg = fluid.size() ? err_sum / static_cast<double>(fluid.size()) : 0.0;
+    s.max_speed = std::sqrt(v2max);
+    return s;
+}
+
+template <int D>
+void World<D>::compute_field(Field field, float* out) const {
+    const Kernel<D>& W = c.kernel;
+    const float m = c.mass, rho0 = c.rest_density;
+    parallel_for(*jobs, fluid.size(), kGrain, [&](size_t b, size_t e) {
+        for (size_t i = b; i < e; ++i) {
+            switch (field) {
+                case Field::density: out[i] = fluid.rho[i]; break;
+                case Field::pressure: out[i] = fluid.p[i]; break;
+                case Field::speed: out[i] = length(fluid.v[i]); break;
+                case Field::divergence: {
+                    // div v_i = (1/rho_i) sum_j m_j (v_j - v_i) . grad W_ij, boundary at rest.
+                    const Vec<D> xi = fluid.x[i], vi = fluid.v[i];
+                    float s = 0.0f;
+                    for_each_fluid_neighbor(xi, [&](uint32_t j, const Vec<D>& xij, float r2) {
+                        if (r2 > 0.0f) s += m * dot(fluid.v[j] - vi, W.gradient(xij, std::sqrt(r2)));
+                    });
+                    for_each_boundary_neighbor(xi, [&](uint32_t k, const Vec<D>& xik, float r2) {
+                        if (r2 > 0.0f) s -= rho0 * boundary.volume[k] * dot(vi, W.gradient(xik, std::sqrt(r2)));
+                    });
+                    out[i] = s / fluid.rho[i];
+                    break;
+                }
+                case Field::neighbor_count: {
+                    int count = 0;
+                    for_each_fluid_neighbor(fluid.x[i], [&](uint32_t, const Vec<D>&, float) { ++count; });
+                    for_each_boundary_neighbor(fluid.x[i], [&](uint32_t, const Vec<D>&, float) { ++count; });
+                    out[i] = static_cast<float>(count - 1);  // excluding itself
+                    break;
+                }
+            }
+        }
+    });
+}
+
+template <int D>
+size_t World<D>::memory_bytes() const {
+    size_t total = bytes_of(fluid.x) + bytes_of(fluid.v) + bytes_of(fluid.a) + bytes_of(fluid.rho) + bytes_of(fluid.p) +
+                   bytes_of(fluid.id) + bytes_of(boundary.x) + bytes_of(boundary.volume) + bytes_of(boundary.virtual_fluid) +
+                   boundary.virtual_grid.memory_bytes() + grid.memory_bytes() +
+                   boundary.grid.memory_bytes() + bytes_of(xsph_dv) + bytes_of(order_) + bytes_of(keys_) +
+                   bytes_of(scratch_vec_) + bytes_of(scratch_float_) + bytes_of(scratch_id_);
+    for (const auto& attr : extra_) total += bytes_of(attr);
+    return total;
+}
+
+template class World<2>;
+template class World<3>;
+
+}  // namespace rivulet

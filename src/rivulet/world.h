@@ -1,0 +1,176 @@
+// World<D>: the particle state of one simulation and the building blocks every pressure solver shares
+// (neighbour search, density, non-pressure forces, time-step limits, integration, diagnostics).
+// Internal to the library; the public API is simulation.h.
+//
+// Layout: structure of arrays, float32, one std::vector per attribute, all in cell order (re-sorted every
+// step by sort_particles()). Solvers that keep per-particle state across steps register it with
+// add_attribute() so it is re-sorted with the rest.
+#pragma once
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "eos/equation_of_state.h"
+#include "kernels/kernel.h"
+#include "math/vec.h"
+#include "neighbors/uniform_grid.h"
+#include "parallel/job_system.h"
+#include "simulation.h"
+#include "simulation_def.h"
+
+namespace rivulet {
+
+/// Which viscosity model is active.
+enum class ViscosityModel { none, artificial, laminar };
+
+/// Fluid particle attributes, structure of arrays in cell order.
+template <int D>
+struct FluidParticles {
+    std::vector<Vec<D>> x;      ///< Position (m).
+    std::vector<Vec<D>> v;      ///< Velocity (m/s).
+    std::vector<Vec<D>> a;      ///< Acceleration of the current step (m/s^2).
+    std::vector<float> rho;     ///< Density (kg/m^3).
+    std::vector<float> p;       ///< Pressure (Pa).
+    std::vector<uint32_t> id;   ///< Stable id.
+    size_t size() const { return x.size(); }
+};
+
+/// Static boundary particles (walls and obstacles), sorted into their own grid once.
+template <int D>
+struct BoundaryParticles {
+    std::vector<Vec<D>> x;       ///< Position (m).
+    std::vector<float> volume;   ///< Akinci et al. (2012) volume V_b = 1 / sum_k W_bk (m^D).
+    UniformGrid<D> grid;         ///< Cell ranges into x and volume.
+    /// Rest-lattice fluid positions within one support radius of the boundary. They complete the
+    /// neighbourhood of boundary particles when their volumes are computed, so a wall of regular layers
+    /// gets exactly the lattice volume and an irregular sampling the right share of it.
+    std::vector<Vec<D>> virtual_fluid;
+    UniformGrid<D> virtual_grid; ///< Cell ranges into virtual_fluid.
+    size_t size() const { return x.size(); }
+};
+
+/// Physical constants derived from a SimulationDef.
+template <int D>
+struct Constants {
+    Kernel<D> kernel;            ///< Smoothing kernel.
+    EquationOfState eos;         ///< Equation of state.
+    ViscosityModel viscosity = ViscosityModel::artificial;
+    float rest_density = 1000.0f;
+    float mass = 0.0f;           ///< Fluid particle mass (kg, kg/m in 2D).
+    float spacing = 0.01f;       ///< Particle spacing (m).
+    float h = 0.01f;             ///< Smoothing length = support radius / 2 (m).
+    float H = 0.02f;             ///< Support radius (m).
+    float alpha = 0.0f;          ///< Artificial viscosity coefficient.
+    float boundary_alpha = 0.0f; ///< Artificial viscosity against boundary particles.
+    float nu = 0.0f;             ///< Laminar kinematic viscosity (m^2/s).
+    float xsph = 0.0f;           ///< XSPH epsilon.
+    float surface_tension = 0.0f;///< Akinci 2013 coefficient.
+    Vec<D> gravity{};            ///< m/s^2.
+    Vec<D> lower{}, upper{};     ///< Domain box (m).
+};
+
+class PressureSolverBase;
+
+/// Chunk size of all particle loops; fixed so that reductions do not depend on the thread count.
+constexpr size_t kGrain = 512;
+
+/// The state and shared building blocks of one simulation in D dimensions.
+template <int D>
+class World {
+public:
+    World(const SimulationDef& def, JobSystem& jobs);
+
+    /// Re-derives constants from def (kernel, EoS, viscosity, mass, boundary volumes).
+    void configure(const SimulationDef& def);
+
+    // --- building blocks (each is one parallel pass unless noted) ---
+    /// Counting-sorts fluid particles into grid cells and reorders every attribute (serial sort).
+    void sort_particles();
+    /// rho_i = sum_j m_j W_ij + sum_b rho0 V_b W_ib (self included).
+    void compute_density();
+    /// p_i from the equation of state.
+    void apply_eos();
+    /// a_i = gravity + viscosity (+ boundary viscosity); fills xsph_dv when XSPH is on; then the user force.
+    void compute_non_pressure_accelerations();
+    /// a_i += symmetric pressure force (Monaghan) from fluid and mirrored pressure from boundary (Akinci 2012).
+    void add_pressure_accelerations();
+    /// Largest |v| (m/s) and |a| (m/s^2) over fluid particles.
+    void max_speed_and_acceleration(float& vmax, float& amax) const;
+    /// Time-step limit from the viscous and force conditions (s); the solver adds its CFL condition.
+    double common_dt_limit(float amax) const;
+    /// Checks accelerations are finite; returns "" or a cause.
+    std::string check_accelerations() const;
+    /// Symplectic Euler: v += dt a; x += dt (v + xsph correction).
+    void kick_drift(float dt);
+    /// Reverses kick_drift(dt) (to round-off), used when a step turns out bad after integration.
+    void undo_kick_drift(float dt);
+    /// Returns "" if all positions are finite and inside the domain (with one support radius of slack),
+    /// else a cause.
+    std::string check_positions() const;
+
+    /// Registers a per-particle float attribute that is kept in cell order; returns its index.
+    size_t add_attribute(float initial = 0.0f);
+    /// A registered attribute.
+    std::vector<float>& attribute(size_t index) { return extra_[index]; }
+
+    /// Calls f(j, xij, r2) for every fluid neighbour j of position xi (i itself included when xi is a
+    /// particle), with xij = xi - x_j and r2 = |xij|^2 < H^2.
+    template <class F>
+    void for_each_fluid_neighbor(const Vec<D>& xi, F&& f) const {
+        const float H2 = c.H * c.H;
+        const Vec<D>* xs = fluid.x.data();
+        grid.for_each_range(xi, [&](uint32_t b, uint32_t e) {
+            for (uint32_t j = b; j < e; ++j) {
+                const Vec<D> xij = xi - xs[j];
+                const float r2 = length_squared(xij);
+                if (r2 < H2) f(j, xij, r2);
+            }
+        });
+    }
+    /// Calls f(b, xib, r2) for every boundary neighbour b of position xi.
+    template <class F>
+    void for_each_boundary_neighbor(const Vec<D>& xi, F&& f) const {
+        const float H2 = c.H * c.H;
+        const Vec<D>* xs = boundary.x.data();
+        boundary.grid.for_each_range(xi, [&](uint32_t b, uint32_t e) {
+            for (uint32_t j = b; j < e; ++j) {
+                const Vec<D> xij = xi - xs[j];
+                const float r2 = length_squared(xij);
+                if (r2 < H2) f(j, xij, r2);
+            }
+        });
+    }
+
+    /// Whole-fluid diagnostics.
+    Stats stats() const;
+    /// Per-particle display field.
+    void compute_field(Field field, float* out) const;
+    /// Bytes held for particles, neighbour search and solver state.
+    size_t memory_bytes() const;
+
+    SimulationDef def;              ///< Definition in force.
+    Constants<D> c;                 ///< Derived constants.
+    FluidParticles<D> fluid;        ///< Fluid state.
+    BoundaryParticles<D> boundary;  ///< Walls and obstacles.
+    UniformGrid<D> grid;            ///< Fluid grid (same geometry as boundary.grid).
+    JobSystem* jobs;                ///< Parallel loops.
+    UserForce user_force;           ///< Optional user-force hook.
+    std::vector<Vec<D>> xsph_dv;    ///< XSPH velocity correction (allocated only when XSPH is on).
+    double time = 0.0;              ///< Simulated time (s).
+    uint64_t steps = 0;             ///< Steps taken.
+    double dt = 0.0;                ///< Last step (s).
+
+private:
+    void build_particles();
+    void compute_boundary_volumes();
+    std::vector<std::vector<float>> extra_;
+    std::vector<uint32_t> order_, keys_;
+    std::vector<Vec<D>> scratch_vec_;
+    std::vector<float> scratch_float_;
+    std::vector<uint32_t> scratch_id_;
+};
+
+extern template class World<2>;
+extern template class World<3>;
+
+}  // namespace rivulet
