@@ -53,6 +53,29 @@ double allowed_dt(const World<D>& world, double signal_speed) {
 }
 
 template <int D>
+StepResult integrate_step(World<D>& world, double dt) {
+    const std::string bad = world.check_accelerations();
+    if (!bad.empty()) return step_failure(world, bad);
+    if (dt < world.def.solver.dt_min) {
+        char msg[160];
+        std::snprintf(msg, sizeof msg, "time step %.3g s fell below solver.dt_min = %.3g s", dt, world.def.solver.dt_min);
+        return step_failure(world, msg);
+    }
+    world.kick_drift(static_cast<float>(dt));
+    const std::string escaped = world.check_positions();
+    if (!escaped.empty()) {
+        world.undo_kick_drift(static_cast<float>(dt));  // keep the last good state
+        return step_failure(world, escaped);
+    }
+    world.time += dt;
+    world.dt = dt;
+    ++world.steps;
+    StepResult r;
+    r.dt = dt;
+    return r;
+}
+
+template <int D>
 StepResult finish_step(World<D>& world, double signal_speed, double dt_cap) {
     const std::string bad = world.check_accelerations();
     if (!bad.empty()) return step_failure(world, bad);
@@ -67,19 +90,7 @@ StepResult finish_step(World<D>& world, double signal_speed, double dt_cap) {
                       dt, world.def.solver.dt_min, vmax, amax);
         return step_failure(world, msg);
     }
-    const double taken = std::min(dt, dt_cap);
-    world.kick_drift(static_cast<float>(taken));
-    const std::string escaped = world.check_positions();
-    if (!escaped.empty()) {
-        world.undo_kick_drift(static_cast<float>(taken));  // keep the last good state
-        return step_failure(world, escaped);
-    }
-    world.time += taken;
-    world.dt = taken;
-    ++world.steps;
-    StepResult r;
-    r.dt = taken;
-    return r;
+    return integrate_step(world, std::min(dt, dt_cap));
 }
 
 template StepResult step_failure<2>(const World<2>&, const std::string&);
@@ -88,6 +99,8 @@ template void density_error<2>(const World<2>&, double&, double&);
 template void density_error<3>(const World<3>&, double&, double&);
 template double allowed_dt<2>(const World<2>&, double);
 template double allowed_dt<3>(const World<3>&, double);
+template StepResult integrate_step<2>(World<2>&, double);
+template StepResult integrate_step<3>(World<3>&, double);
 template StepResult finish_step<2>(World<2>&, double, double);
 template StepResult finish_step<3>(World<3>&, double, double);
 

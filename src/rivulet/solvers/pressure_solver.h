@@ -59,6 +59,12 @@ void density_error(const World<D>& world, double& average, double& maximum);
 template <int D>
 StepResult finish_step(World<D>& world, double signal_speed, double dt_cap);
 
+/// Checks accelerations and dt (against solver.dt_min), integrates with a fixed dt (symplectic Euler via
+/// World::kick_drift), checks positions (undoing the step if bad) and advances time. For solvers that
+/// choose dt before their pressure solve.
+template <int D>
+StepResult integrate_step(World<D>& world, double dt);
+
 /// The time step the CFL and common conditions allow for the current accelerations (s).
 template <int D>
 double allowed_dt(const World<D>& world, double signal_speed);
