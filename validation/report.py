@@ -1,0 +1,454 @@
+#!/usr/bin/python3
+"""Rivulet validation report: runs the validation cases with the command-line tool, compares them with
+their references and writes docs/validation.md with PNG plots in docs/images/.
+
+    /usr/bin/python3 validation/report.py --rivulet build/bin/rivulet --work build/validation
+
+Run through `make validation-report` (scripts/validation-report.sh). Needs Debian's python3-numpy and
+python3-matplotlib (they import under /usr/bin/python3 only).
+
+The cases use the same parameters as the ctest validation tests (tests/test_validation_*.cpp), so the
+numbers here and there agree up to the output sampling (the tests sample every few steps, the report at
+the output interval).
+"""
+import argparse
+import datetime
+import math
+import os
+import subprocess
+import sys
+import time
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import rivulet_output as ro  # noqa: E402
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+G = 9.81
+RHO0 = 1000.0
+A = 0.146  # Martin & Moyce column width used by the scenes (m)
+
+# Each case: a scene (shipped or validation/scenes) and the overrides that make it the ctest case.
+CASES = {
+    "dam_break_2d": {
+        "scene": "scenes/dam_break_2d.json",
+        "set": ["particle_spacing=0.00365", "fluid.eos.speed_of_sound=30", "fluid.viscosity.model=artificial",
+                "fluid.viscosity.alpha=0.02"],
+        "until": 1.0, "every": 0.0025, "format": "csv",
+        "spacing": 0.00365,
+        "what": "Martin & Moyce (1952) column, a = 0.146 m, 2a high, tank 4a x 0.4 m; spacing a/40 = 3.65 mm "
+                "(3200 particles); Tait EoS c0 = 30 m/s; artificial viscosity alpha = 0.02; free-slip walls",
+    },
+    "hydrostatic_2d": {
+        "scene": "scenes/hydrostatic_2d.json",
+        "set": ["particle_spacing=0.005", "fluid.eos.speed_of_sound=20", "fluid.viscosity.model=artificial",
+                "fluid.viscosity.alpha=0.1"],
+        "until": 2.0, "every": 0.05, "format": "csv",
+        "spacing": 0.005,
+        "what": "0.2 m of water in a 0.2 m x 0.3 m tank; spacing 5 mm (1600 particles); Tait EoS c0 = 20 m/s; "
+                "artificial viscosity alpha = 0.1; settled for 2 s",
+    },
+    "slosh_2d": {
+        "scene": "validation/scenes/closed_tank_slosh_2d.json",
+        "set": [],
+        "until": 3.0, "every": 0.005, "format": "none",
+        "spacing": 0.005,
+        "what": "0.1 m x 0.15 m column in a closed 0.3 m x 0.2 m box; spacing 5 mm (600 particles); c0 = 20 m/s; "
+                "artificial viscosity alpha = 0.02; 3 s (about seven crossings of the box)",
+    },
+}
+
+
+def run_case(rivulet, work, name, case, threads):
+    out = os.path.join(work, name)
+    cmd = [rivulet, "run", os.path.join(ROOT, case["scene"]), "--out", out, "--format", case["format"],
+           "--every", str(case["every"]), "--until", str(case["until"]), "--threads", str(threads), "--quiet"]
+    for s in case["set"]:
+        cmd += ["--set", s]
+    print("validation-report: " + " ".join(cmd), flush=True)
+    t0 = time.time()
+    subprocess.run(cmd, check=True)
+    case["wall_s"] = time.time() - t0
+    case["command"] = "rivulet run " + os.path.relpath(os.path.join(ROOT, case["scene"]), ROOT) + \
+        "".join(" --set " + s for s in case["set"]) + \
+        " --until %g --every %g --format %s" % (case["until"], case["every"], case["format"])
+    return out
+
+
+def style():
+    plt.rcParams.update({"figure.dpi": 110, "font.size": 10, "axes.grid": True, "grid.alpha": 0.3,
+                         "axes.spines.top": False, "axes.spines.right": False})
+
+
+def points_per_metre(ax, fig):
+    bbox = ax.get_window_extent().transformed(fig.dpi_scale_trans.inverted())
+    x0, x1 = ax.get_xlim()
+    return bbox.width * 72.0 / (x1 - x0)
+
+
+def draw_particles(ax, fig, frame, spacing, domain, vmax, title=None):
+    """Particles as discs of the particle spacing, coloured by pressure (blue low, red high)."""
+    (xmin, ymin), (xmax, ymax) = domain
+    wall = 1.5 * spacing
+    ax.add_patch(plt.Rectangle((xmin - wall, ymin - wall), xmax - xmin + 2 * wall, ymax - ymin + 2 * wall,
+                               facecolor="#5b5b5b", edgecolor="none", zorder=0))
+    ax.add_patch(plt.Rectangle((xmin, ymin), xmax - xmin, ymax - ymin, facecolor="#f4f6f8", edgecolor="none",
+                               zorder=0))
+    ax.set_xlim(xmin - 2 * wall, xmax + 2 * wall)
+    ax.set_ylim(ymin - 2 * wall, ymax + 2 * wall)
+    ax.set_aspect("equal")
+    ax.grid(False)
+    ax.set_xticks([])
+    ax.set_yticks([])
+    for s in ax.spines.values():
+        s.set_visible(False)
+    fig.canvas.draw()
+    ppm = points_per_metre(ax, fig)
+    size = (1.05 * spacing * ppm) ** 2
+    sc = ax.scatter(frame["x"], frame["y"], c=frame["pressure"] / 1000.0, cmap="coolwarm", vmin=0.0,
+                    vmax=vmax / 1000.0, s=size, marker="o", linewidths=0, zorder=1)
+    if title:
+        ax.set_title(title, fontsize=10)
+    return sc
+
+
+def dam_break(run_dir, case, images, mm_path):
+    spacing = case["spacing"]
+    frames = ro.frame_paths(run_dir)
+    stats = ro.read_stats(run_dir)
+    t = stats["time"][: len(frames)]
+    scale = math.sqrt(2.0 * G / A)
+    T_sim, Z_sim = [], []
+    for path, ti in zip(frames, t):
+        f = ro.read_frame(path)
+        T_sim.append(ti * scale)
+        Z_sim.append(ro.surge_front(f["x"], f["y"], spacing) / A)
+        if ti * scale > 3.6:
+            break
+    T_sim, Z_sim = np.array(T_sim), np.array(Z_sim)
+    T_exp, Z_exp = ro.read_martin_moyce(mm_path)
+    dT, worst, _ = ro.best_time_shift(T_sim, Z_sim, T_exp, Z_exp)
+    sel = (T_exp >= 0.8) & (T_exp <= 3.0)
+    rows = []
+    for Te, Ze in zip(T_exp, Z_exp):
+        z = float(np.interp(Te + dT, T_sim, Z_sim))
+        rows.append((Te, Ze, z, (z - Ze) / Ze, 0.8 <= Te <= 3.0))
+
+    fig, ax = plt.subplots(figsize=(6.4, 4.2))
+    ax.plot(T_sim - dT, Z_sim, "-", color="#1f5fa8", lw=1.8,
+            label="Rivulet WCSPH, a/40, shifted by dT = %+.3f" % dT)
+    ax.plot(T_sim, Z_sim, ":", color="#1f5fa8", lw=1.0, alpha=0.7, label="Rivulet, unshifted")
+    ax.plot(T_exp[sel], Z_exp[sel], "o", color="#c0392b", ms=6, label="Martin & Moyce (1952), Table 2")
+    ax.plot(T_exp[~sel], Z_exp[~sel], "o", mfc="none", color="#c0392b", ms=6, label="(outside the judged range)")
+    Tb = np.linspace(0.8, 3.0, 50)
+    Zb = np.interp(Tb, T_exp, Z_exp)
+    ax.fill_between(Tb, 0.9 * Zb, 1.1 * Zb, color="#c0392b", alpha=0.12, lw=0, label="experiment +/- 10%")
+    ax.axhline(4.0, color="0.4", lw=0.8, ls="--")
+    ax.text(0.05, 4.03, "far wall (Z = 4)", fontsize=8, color="0.3")
+    ax.set_xlim(0, 3.6)
+    ax.set_ylim(0.8, 4.4)
+    ax.set_xlabel(r"$T = t\,\sqrt{2g/a}$")
+    ax.set_ylabel(r"$Z = x_{front}/a$")
+    ax.set_title("Dam break: surge front (worst error %.1f%% for T in [0.8, 3.0])" % (100 * worst))
+    ax.legend(loc="upper left", fontsize=8, frameon=False)
+    fig.tight_layout()
+    fig.savefig(os.path.join(images, "dam_break_front.png"))
+    plt.close(fig)
+
+    # Rendered frames, coloured by pressure. vmax: the initial hydrostatic pressure at the column foot.
+    domain = ((0.0, 0.0), (4 * A, 0.4))
+    vmax = RHO0 * G * 2 * A
+    want = [0.0, 0.1, 0.2, 0.3, 0.45, 0.7]
+    fig, axes = plt.subplots(3, 2, figsize=(8.0, 6.6))
+    for ax, tw in zip(axes.flat, want):
+        k = int(np.argmin(np.abs(t - tw)))
+        sc = draw_particles(ax, fig, ro.read_frame(frames[k]), spacing, domain, vmax, "t = %.2f s" % t[k])
+    fig.subplots_adjust(left=0.02, right=0.86, top=0.95, bottom=0.02, wspace=0.05, hspace=0.15)
+    cax = fig.add_axes([0.89, 0.15, 0.025, 0.7])
+    fig.colorbar(sc, cax=cax, extend="max").set_label("pressure (kPa)")
+    fig.savefig(os.path.join(images, "dam_break_2d_sequence.png"))
+    plt.close(fig)
+
+    t_hero = 0.45
+    k = int(np.argmin(np.abs(t - t_hero)))
+    fig, ax = plt.subplots(figsize=(7.2, 5.0))
+    sc = draw_particles(ax, fig, ro.read_frame(frames[k]), spacing, domain, vmax)
+    ax.set_title("Rivulet: 2D dam break (Martin & Moyce 1952), t = %.2f s, %d particles, coloured by pressure"
+                 % (t[k], int(stats["particles"][0])), fontsize=9)
+    fig.subplots_adjust(left=0.02, right=0.88, top=0.93, bottom=0.02)
+    cax = fig.add_axes([0.9, 0.2, 0.025, 0.6])
+    fig.colorbar(sc, cax=cax, extend="max").set_label("pressure (kPa)")
+    fig.savefig(os.path.join(images, "dam_break_2d.png"))
+    plt.close(fig)
+    return {"shift": dT, "worst": worst, "rows": rows, "stats": stats}
+
+
+def hydrostatic(run_dir, case, images):
+    spacing = case["spacing"]
+    frames = ro.frame_paths(run_dir)
+    f = ro.read_frame(frames[-1])
+    stats = ro.read_stats(run_dir)
+    y, p = f["y"], f["pressure"]
+    ly, lp, cnt = ro.layer_profile(y, p, spacing, 0.3)
+    columns = int(round(0.2 / spacing))
+    top = np.nonzero(cnt >= columns // 2)[0].max()
+    H = ly[top] + 0.5 * spacing
+    support = 2.0 * spacing
+    judged = (H - ly) > support + spacing
+    ref = RHO0 * G * (H - ly)
+    err = (lp - ref) / (RHO0 * G * H)
+    worst = float(np.max(np.abs(err[judged])))
+
+    fig, (ax, ax2) = plt.subplots(1, 2, figsize=(8.4, 4.4), gridspec_kw={"width_ratios": [1.4, 1]})
+    ax.scatter(p / 1000.0, y, s=2, color="0.65", label="particles")
+    ax.plot(lp[judged] / 1000.0, ly[judged], "o", color="#1f5fa8", ms=4, label="layer averages (judged)")
+    ax.plot(lp[~judged] / 1000.0, ly[~judged], "o", mfc="none", color="#1f5fa8", ms=4,
+            label="layer averages near the surface (not judged)")
+    yy = np.linspace(0, H, 50)
+    ax.plot(RHO0 * G * (H - yy) / 1000.0, yy, "-", color="#c0392b", lw=1.5, label=r"$\rho_0 g (H - y)$")
+    ax.axhline(H, color="0.3", lw=0.8, ls="--")
+    ax.text(0.02, H + 0.002, "free surface H = %.4f m" % H, fontsize=8)
+    ax.set_xlabel("pressure (kPa)")
+    ax.set_ylabel("y (m)")
+    ax.set_title("Hydrostatic tank at t = %.2f s" % stats["time"][len(frames) - 1])
+    ax.legend(loc="upper right", fontsize=7, frameon=False)
+    ax2.axvspan(-2, 2, color="#2e8b57", alpha=0.12, lw=0, label="tolerance +/- 2%")
+    ax2.plot(100 * err[judged], ly[judged], "o-", color="#1f5fa8", ms=3, lw=1)
+    ax2.plot(100 * err[~judged], ly[~judged], "o", mfc="none", color="#1f5fa8", ms=3)
+    ax2.axvline(0, color="0.3", lw=0.8)
+    ax2.set_xlim(-6, 6)
+    ax2.set_ylim(ax.get_ylim())
+    ax2.set_xlabel(r"layer error, % of $\rho_0 g H$")
+    ax2.set_title("worst judged layer: %.2f%%" % (100 * worst))
+    ax2.legend(loc="upper left", fontsize=7, frameon=False)
+    fig.tight_layout()
+    fig.savefig(os.path.join(images, "hydrostatic_profile.png"))
+    plt.close(fig)
+    return {"H": H, "worst": worst, "layers": int(judged.sum()), "stats": stats,
+            "max_speed": float(stats["max_speed"][-1])}
+
+
+def slosh(run_dir, case, images):
+    s = ro.read_stats(run_dir)
+    E = s["kinetic_energy"] + s["potential_energy"]
+    E0 = E[0]
+    gain = float(np.max(E - E0) / E0)
+    fig, ax = plt.subplots(figsize=(6.4, 3.8))
+    ax.plot(s["time"], E / E0, color="#1f5fa8", lw=1.6, label="kinetic + potential")
+    ax.plot(s["time"], s["potential_energy"] / E0, color="#7f8c8d", lw=1.0, label="potential")
+    ax.plot(s["time"], s["kinetic_energy"] / E0, color="#e67e22", lw=1.0, label="kinetic")
+    ax.axhline(1.01, color="#c0392b", lw=1.0, ls="--", label="limit: +1% of E0")
+    ax.set_xlabel("t (s)")
+    ax.set_ylabel(r"energy / $E_0$")
+    ax.set_ylim(0, 1.08)
+    ax.set_title("Closed-tank slosh: largest gain %+.3f%% of E0, end %.1f%% of E0" % (100 * gain, 100 * E[-1] / E0))
+    ax.legend(loc="center right", fontsize=8, frameon=False)
+    fig.tight_layout()
+    fig.savefig(os.path.join(images, "energy_slosh.png"))
+    plt.close(fig)
+    return {"gain": gain, "end": float(E[-1] / E0), "stats": s}
+
+
+def density_error(results, images):
+    fig, ax = plt.subplots(figsize=(6.4, 3.8))
+    for name, color in (("dam_break_2d", "#1f5fa8"), ("slosh_2d", "#e67e22"), ("hydrostatic_2d", "#2e8b57")):
+        s = results[name]["stats"]
+        ax.plot(s["time"], 100 * s["density_error_avg"], color=color, lw=1.5, label=name + ": average")
+        ax.plot(s["time"], 100 * s["density_error_max"], color=color, lw=0.8, alpha=0.6, ls="--",
+                label=name + ": maximum")
+    ax.axhline(1.0, color="0.3", lw=0.8, ls=":")
+    ax.text(0.02, 1.05, "1% (c0 >= 10 v_max rule of thumb)", fontsize=8, color="0.3")
+    ax.set_yscale("log")
+    ax.set_ylim(1e-2, 30)
+    ax.set_xlabel("t (s)")
+    ax.set_ylabel("compression max(0, rho/rho0 - 1) (%)")
+    ax.set_title("Density error (WCSPH)")
+    ax.legend(loc="lower right", fontsize=7, frameon=False, ncol=3)
+    fig.tight_layout()
+    fig.savefig(os.path.join(images, "density_error.png"))
+    plt.close(fig)
+
+
+def git_revision():
+    try:
+        return subprocess.run(["git", "-C", ROOT, "rev-parse", "--short", "HEAD"], capture_output=True, text=True,
+                              check=True).stdout.strip()
+    except (OSError, subprocess.CalledProcessError):
+        return "unknown"
+
+
+def verdict(ok):
+    return "**pass**" if ok else "**FAIL**"
+
+
+def write_markdown(path, results, tests_output):
+    db, hs, sl = results["dam_break_2d"], results["hydrostatic_2d"], results["slosh_2d"]
+    L = []
+    w = L.append
+    w("# Validation")
+    w("")
+    w("Generated by `make validation-report` (`scripts/validation-report.sh` -> `validation/report.py`) on %s, "
+      "revision `%s`. Do not edit by hand: rerun the script." % (datetime.date.today().isoformat(), git_revision()))
+    w("")
+    w("Every case below is also a ctest case (`tests/test_validation_*.cpp`, run by `make test`) with the same "
+      "parameters and the same tolerance; the tests fail the build, this page shows the curves. The report runs "
+      "the command-line tool on the shipped scenes with `--set` overrides, so it also checks that what a user "
+      "runs is what the tests check.")
+    w("")
+    w("| Case | Reference | Criterion | Result | |")
+    w("|---|---|---|---|---|")
+    w("| Dam break 2D | Martin & Moyce (1952), Table 2 | front Z within 10%% for T in [0.8, 3.0], one shift "
+      "abs(dT) <= 0.2 | worst %.1f%% with dT = %+.3f | %s |" % (100 * db["worst"], db["shift"], verdict(db["worst"] <= 0.10)))
+    w("| Hydrostatic tank | p = rho0 g (H - y) | layer averages within 2%% of rho0 g H below the top layers | "
+      "worst %.2f%% over %d layers | %s |" % (100 * hs["worst"], hs["layers"], verdict(hs["worst"] <= 0.02)))
+    w("| Closed-tank slosh | energy conservation with viscosity | E(t) - E0 <= 1%% of E0 | largest gain %+.3f%% | %s |"
+      % (100 * sl["gain"], verdict(sl["gain"] <= 0.01)))
+    w("")
+    w("![A frame of the 2D dam break, coloured by pressure](images/dam_break_2d.png)")
+    w("")
+    w("## Dam break against Martin & Moyce (1952)")
+    w("")
+    w("Case: %s. Command: `%s`." % (CASES["dam_break_2d"]["what"], CASES["dam_break_2d"]["command"]))
+    w("")
+    w("The surge front is the largest x of a fluid particle that has at least two other fluid particles within "
+      "1.5 spacings (isolated spray ahead of the front does not count), plus half a spacing (a particle stands "
+      "for a cell of side one spacing, so Z = 1 at t = 0 exactly). Dimensionless as in the experiment: "
+      "Z = x_front / a, T = t sqrt(2 g / a). The experiment's release instant is uncertain (the column was "
+      "released by removing a paper diaphragm), so one global shift dT in [-0.2, 0.2] is allowed: the simulation "
+      "at T_exp + dT is compared with the measurement at T_exp, and the shift that minimises the worst error is "
+      "used: **dT = %+.3f**." % db["shift"])
+    w("")
+    w("![Surge front against the experiment](images/dam_break_front.png)")
+    w("")
+    w("| T (experiment) | Z experiment | Z Rivulet at T + dT | error | judged |")
+    w("|---|---|---|---|---|")
+    for Te, Ze, z, e, judged in db["rows"]:
+        w("| %.2f | %.2f | %.3f | %+.1f%% | %s |" % (Te, Ze, z, 100 * e, "yes" if judged else "no"))
+    w("")
+    w("Snapshots (blue: low pressure, red: high; the colour scale ends at the initial hydrostatic pressure at the "
+      "column foot, rho0 g 2a = %.2f kPa):" % (RHO0 * G * 2 * A / 1000))
+    w("")
+    w("![Dam break snapshots](images/dam_break_2d_sequence.png)")
+    w("")
+    w("## Hydrostatic tank")
+    w("")
+    w("Case: %s. Command: `%s`." % (CASES["hydrostatic_2d"]["what"], CASES["hydrostatic_2d"]["command"]))
+    w("")
+    w("Particles are binned into horizontal layers one spacing thick and the pressure is averaged per layer (as a "
+      "pressure probe averages; single WCSPH particle pressures are noisy). H is the measured free surface: the "
+      "mean height of the top layer plus half a spacing, here H = %.4f m; the largest particle speed at the end is "
+      "%.1e m/s. Layers within one support radius plus one spacing of the surface are not judged: there the "
+      "density sum lacks the neighbours above and is biased low by construction." % (hs["H"], hs["max_speed"]))
+    w("")
+    w("![Hydrostatic pressure profile](images/hydrostatic_profile.png)")
+    w("")
+    w("## Energy in a closed tank")
+    w("")
+    w("Case: %s. Command: `%s`." % (CASES["slosh_2d"]["what"], CASES["slosh_2d"]["command"]))
+    w("")
+    w("Potential energy is measured from the floor (y = 0), so E0 = M g y_cm; the collapse can release two thirds "
+      "of it. With viscosity on the mechanical energy may only fall (the weakly compressible fluid also stores a "
+      "little elastic energy that is not counted here). Largest gain over the run: %+.3f%% of E0; at the end "
+      "%.1f%% of E0 is left." % (100 * sl["gain"], 100 * sl["end"]))
+    w("")
+    w("![Energy over time](images/energy_slosh.png)")
+    w("")
+    w("## Density error")
+    w("")
+    w("Compression only, as fractions of rest density: average and maximum over fluid particles of "
+      "max(0, rho/rho0 - 1), from `stats.csv` of each run.")
+    w("")
+    w("![Density error over time](images/density_error.png)")
+    w("")
+    w("## Tests without a plot")
+    w("")
+    w("These are ctest cases only (see the source for each tolerance's justification):")
+    w("")
+    w("- `ValidationMomentum.ConservedWithoutGravityAndWalls`: two blobs (one 3% over-packed) collide head-on "
+      "without gravity, away from the walls; total momentum stays within 1e-5 of sum m|v| (float32 round-off).")
+    w("- `ValidationDeterminism.TwoSingleThreadedRunsAreBitIdentical`: two single-threaded runs of 400 dam-break "
+      "steps give bit-identical positions, velocities and particle order (a state hash is printed).")
+    w("- `ValidationDeterminism.OneAndTwoThreadsAgreeToRoundOff`: 1 thread and 2 threads agree within 1e-5 of "
+      "the tank width.")
+    w("- `ValidationDamBreak3D.NoLeakNoExplosion`: the 3D column (a/10, 2000 particles) runs 0.6 s across the tank "
+      "and up the far wall: no particle outside the box, speed below twice the free-fall speed, average density "
+      "error below 3%, no energy gain over 1%.")
+    if tests_output:
+        w("")
+        w("Output of the validation tests from this run (`rivulet_tests --gtest_filter='Validation*'`):")
+        w("")
+        w("```")
+        L.extend(tests_output)
+        w("```")
+    w("")
+    w("## Run times")
+    w("")
+    for name, case in CASES.items():
+        w("- %s: %.1f s wall time (2 threads)" % (name, case.get("wall_s", float("nan"))))
+    w("")
+    with open(path, "w") as f:
+        f.write("\n".join(L))
+
+
+def run_tests(binary):
+    """Runs the validation ctest cases through the test binary and keeps the result lines and numbers."""
+    if not binary or not os.path.exists(binary):
+        return []
+    print("validation-report: running %s --gtest_filter=Validation*" % binary, flush=True)
+    r = subprocess.run([binary, "--gtest_filter=Validation*"], capture_output=True, text=True)
+    keep = []
+    for line in r.stdout.splitlines():
+        if line.startswith("[") and ("OK" in line[:12] or "FAILED" in line[:12] or "PASSED" in line[:12]
+                                     or line.startswith("[hydrostatic] worst") or line.startswith("[dam break] ")
+                                     or line.startswith("[energy]") or line.startswith("[momentum]")
+                                     or line.startswith("[determinism]") or line.startswith("[dam break 3D]")):
+            keep.append(line)
+    return keep
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--rivulet", default=os.path.join(ROOT, "build", "bin", "rivulet"), help="the CLI binary")
+    ap.add_argument("--tests", default=None, help="the rivulet_tests binary (its validation output goes into the page)")
+    ap.add_argument("--work", default=os.path.join(ROOT, "build", "validation"), help="scratch directory for runs")
+    ap.add_argument("--docs", default=os.path.join(ROOT, "docs"), help="where validation.md and images/ go")
+    ap.add_argument("--threads", type=int, default=2)
+    ap.add_argument("--skip-runs", action="store_true", help="reuse the runs already in --work")
+    args = ap.parse_args()
+
+    style()
+    images = os.path.join(args.docs, "images")
+    os.makedirs(images, exist_ok=True)
+    os.makedirs(args.work, exist_ok=True)
+    dirs = {}
+    for name, case in CASES.items():
+        if args.skip_runs:
+            dirs[name] = os.path.join(args.work, name)
+            case["command"] = "rivulet run " + case["scene"] + "".join(" --set " + s for s in case["set"]) + \
+                " --until %g --every %g --format %s" % (case["until"], case["every"], case["format"])
+        else:
+            dirs[name] = run_case(args.rivulet, args.work, name, case, args.threads)
+    mm = os.path.join(ROOT, "tests", "data", "martin_moyce_1952_front.csv")
+    results = {
+        "dam_break_2d": dam_break(dirs["dam_break_2d"], CASES["dam_break_2d"], images, mm),
+        "hydrostatic_2d": hydrostatic(dirs["hydrostatic_2d"], CASES["hydrostatic_2d"], images),
+        "slosh_2d": slosh(dirs["slosh_2d"], CASES["slosh_2d"], images),
+    }
+    density_error(results, images)
+    tests_output = run_tests(args.tests)
+    write_markdown(os.path.join(args.docs, "validation.md"), results, tests_output)
+    db, hs, sl = results["dam_break_2d"], results["hydrostatic_2d"], results["slosh_2d"]
+    print("validation-report: dam break worst %.1f%% (dT = %+.3f), hydrostatic worst %.2f%%, energy gain %+.3f%%"
+          % (100 * db["worst"], db["shift"], 100 * hs["worst"], 100 * sl["gain"]))
+    print("validation-report: wrote %s" % os.path.join(args.docs, "validation.md"))
+    ok = db["worst"] <= 0.10 and hs["worst"] <= 0.02 and sl["gain"] <= 0.01
+    return 0 if ok else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())
