@@ -1,0 +1,55 @@
+# The browser build: the core library plus the scene loader, compiled to WebAssembly with embind.
+# Configured by scripts/build-web.sh through emcmake, twice from the same sources:
+#   RIVULET_WEB_THREADS=ON   pthreads + WebAssembly SIMD, a 2-thread ThreadPoolJobSystem  -> rivulet-threads.js
+#   RIVULET_WEB_THREADS=OFF  single-threaded, SerialJobSystem (no COOP/COEP needed)         -> rivulet-single.js
+option(RIVULET_WEB_THREADS "Build the pthreads + SIMD variant of the web module" ON)
+set(RIVULET_WEB_THREAD_COUNT 2 CACHE STRING "Threads of the web module's job system (threads build)")
+
+# Emscripten's sysroot does not search /usr/include; nlohmann-json is header-only, so expose just it.
+set(RIVULET_WEB_INCLUDE ${CMAKE_CURRENT_BINARY_DIR}/include)
+file(MAKE_DIRECTORY ${RIVULET_WEB_INCLUDE})
+if(NOT EXISTS ${RIVULET_WEB_INCLUDE}/nlohmann)
+  if(NOT EXISTS /usr/include/nlohmann/json.hpp)
+    message(FATAL_ERROR "nlohmann-json not found at /usr/include/nlohmann (apt-get install nlohmann-json3-dev)")
+  endif()
+  file(CREATE_LINK /usr/include/nlohmann ${RIVULET_WEB_INCLUDE}/nlohmann SYMBOLIC)
+endif()
+
+# Flags that must be the same for the core and the bindings (compile and link).
+set(RIVULET_WEB_FLAGS -fexceptions)
+if(RIVULET_WEB_THREADS)
+  list(APPEND RIVULET_WEB_FLAGS -pthread -msimd128)
+  set(RIVULET_WEB_VARIANT threads)
+else()
+  set(RIVULET_WEB_VARIANT single)
+endif()
+target_compile_options(rivulet PUBLIC ${RIVULET_WEB_FLAGS})
+target_link_options(rivulet PUBLIC ${RIVULET_WEB_FLAGS})
+
+file(GLOB RIVULET_WEB_SCENE_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/scene/*.cpp)
+add_executable(rivulet_web bindings.cpp ${RIVULET_WEB_SCENE_SOURCES})
+set_target_properties(rivulet_web PROPERTIES OUTPUT_NAME rivulet-${RIVULET_WEB_VARIANT} SUFFIX ".js")
+target_include_directories(rivulet_web PRIVATE ${CMAKE_SOURCE_DIR}/src ${CMAKE_SOURCE_DIR}/src/rivulet
+                           ${RIVULET_WEB_INCLUDE})
+target_link_libraries(rivulet_web PRIVATE rivulet)
+target_compile_definitions(rivulet_web PRIVATE RIVULET_SCENES_DIR="/scenes"
+                           RIVULET_WEB_BUILD="${RIVULET_WEB_VARIANT}"
+                           RIVULET_WEB_THREAD_COUNT=${RIVULET_WEB_THREAD_COUNT})
+if(RIVULET_WEB_THREADS)
+  target_compile_definitions(rivulet_web PRIVATE RIVULET_WEB_THREADS=1)
+endif()
+target_link_options(rivulet_web PRIVATE
+  --bind
+  -sMODULARIZE=1
+  -sEXPORT_NAME=createRivulet
+  -sENVIRONMENT=web,worker,node
+  -sALLOW_MEMORY_GROWTH=1
+  -sINITIAL_MEMORY=67108864
+  -sMAXIMUM_MEMORY=2147483648
+  -sEXPORTED_RUNTIME_METHODS=[]
+)
+if(RIVULET_WEB_THREADS)
+  # One pool worker per extra job thread, started with the module so no thread waits for a worker.
+  math(EXPR RIVULET_WEB_POOL "${RIVULET_WEB_THREAD_COUNT}")
+  target_link_options(rivulet_web PRIVATE -sPTHREAD_POOL_SIZE=${RIVULET_WEB_POOL} -Wno-pthreads-mem-growth)
+endif()
