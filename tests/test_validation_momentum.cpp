@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <vector>
 
 #include "test_validation_common.h"
 
@@ -56,15 +57,24 @@ TEST(ValidationMomentum, ConservedWithoutGravityAndWalls) {
     rivulet::SerialJobSystem serial;
     rivulet::Simulation sim(def, &serial);
     const rivulet::Stats s0 = sim.stats();
+    // Which particles (by stable id) make up blob A: the ones left of the gap between the blobs.
+    std::vector<char> in_a(sim.fluid_count(), 0);
+    for (size_t i = 0; i < sim.fluid_count(); ++i) in_a[sim.ids()[i]] = sim.positions()[2 * i] < 0.445f;
+    auto x_momentum_of_a = [&](const rivulet::Simulation& s) {
+        double px = 0.0;
+        for (size_t i = 0; i < s.fluid_count(); ++i)
+            if (in_a[s.ids()[i]]) px += s.particle_mass() * s.velocities()[2 * i];
+        return px;
+    };
+    const double pa0 = x_momentum_of_a(sim);
     const double P0[2] = {s0.momentum[0], s0.momentum[1]};
-    double scale = 0.0, worst = 0.0, nearest_wall = 1e300, max_speed = 0.0, ke_min = s0.kinetic_energy;
+    double scale = 0.0, worst = 0.0, nearest_wall = 1e300, max_speed = 0.0;
     const std::string err = run_until(sim, t_end, 5, [&](const rivulet::Simulation& s) {
         const rivulet::Stats st = s.stats();
         worst = std::max(worst, std::hypot(st.momentum[0] - P0[0], st.momentum[1] - P0[1]));
         scale = std::max(scale, momentum_scale(s));
         nearest_wall = std::min(nearest_wall, min_distance_to_walls(s));
         max_speed = std::max(max_speed, st.max_speed);
-        ke_min = std::min(ke_min, st.kinetic_energy);
     });
     ASSERT_EQ(err, "") << "the colliding blobs blew up";
     // Premise: no particle came within one support radius of a wall (then no boundary particle was a
@@ -85,11 +95,12 @@ TEST(ValidationMomentum, ConservedWithoutGravityAndWalls) {
                 sim.fluid_count(), static_cast<unsigned long long>(sim.step_count()), P0[0], P0[1], worst, rel,
                 scale, max_speed, nearest_wall);
     EXPECT_LE(rel, 1e-5);
-    // The blobs must really have collided (a case where nothing happens could not fail): the head-on
-    // impact turns much of the kinetic energy of the x motion into compression, so the kinetic energy
-    // dips well below its initial value.
-    std::printf("[momentum] kinetic energy: initial %.4e J/m, minimum %.4e J/m\n", s0.kinetic_energy, ke_min);
-    EXPECT_LT(ke_min, 0.8 * s0.kinetic_energy) << "the blobs did not collide";
+    // The blobs must really have collided (a case where nothing happens could not fail): the head-on impact
+    // of two equal masses at equal and opposite x velocities hands blob A's x momentum to blob B, so A keeps
+    // well under half of it.
+    const double pa = x_momentum_of_a(sim);
+    std::printf("[momentum] x momentum of blob A: initial %.4e, end %.4e kg m/s/m\n", pa0, pa);
+    EXPECT_LT(pa, 0.5 * pa0) << "the blobs did not collide";
 }
 
 }  // namespace
