@@ -1,0 +1,122 @@
+// Core object behaviour: job systems, two simulations in one process, blow-up handling, bad definitions.
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <cmath>
+#include <vector>
+
+#include "parallel/job_system.h"
+#include "simulation.h"
+
+using namespace rivulet;
+
+namespace {
+
+SimulationDef small_dam_break(int dimension) {
+    SimulationDef def;
+    def.dimension = dimension;
+    def.particle_spacing = 0.01;
+    def.domain.min = {0, 0, 0};
+    def.domain.max = {0.3, 0.2, 0.06};
+    def.fluid_blocks.push_back({{0, 0, 0}, {0.1, 0.1, 0.06}, {0, 0, 0}, 1.0});
+    return def;
+}
+
+}  // namespace
+
+TEST(JobSystem, ThreadPoolRunsEveryTaskOnce) {
+    ThreadPoolJobSystem pool(2);
+    for (int round = 0; round < 50; ++round) {
+        std::vector<std::atomic<int>> hits(1000);
+        parallel_for(pool, hits.size(), 7, [&](size_t b, size_t e) {
+            for (size_t i = b; i < e; ++i) hits[i].fetch_add(1);
+        });
+        for (auto& h : hits) ASSERT_EQ(h.load(), 1);
+    }
+}
+
+TEST(Simulation, RestStateHasRestDensity) {
+    // Mass is calibrated on the rest lattice and boundary volumes are completed with the rest lattice, so a
+    // block resting in a corner starts at rest density wherever its kernel support is full (interior and
+    // along the walls); only the free surface has a deficit, which the compression-only error ignores.
+    for (int d : {2, 3}) {
+        Simulation sim(small_dam_break(d));
+        const Stats s = sim.stats();
+        EXPECT_LT(s.density_error_max, 1e-4) << "dimension " << d;
+    }
+}
+
+TEST(Simulation, TwoSimulationsInOneProcessAreIndependent) {
+    Simulation a(small_dam_break(2));
+    SimulationDef def_b = small_dam_break(2);
+    def_b.gravity = {0, 0, 0};
+    Simulation b(def_b);
+    for (int i = 0; i < 50; ++i) {
+        ASSERT_TRUE(a.step().ok);
+        ASSERT_TRUE(b.step().ok);
+    }
+    // Without gravity the block at rest stays at rest: the only motion is float32 round-off in the rest
+    // density (~1e-7 relative) acting through the EoS, many orders below the falling block's energy.
+    EXPECT_GT(a.stats().kinetic_energy, 0.0);
+    EXPECT_LT(b.stats().kinetic_energy, 1e-6 * a.stats().kinetic_energy);
+}
+
+TEST(Simulation, BlowUpStopsWithTimeAndCauseAndKeepsState) {
+    SimulationDef def = small_dam_break(2);
+    def.fluid.eos.speed_of_sound = 0.5;  // far too soft for a 0.1 m column: the liquid collapses
+    def.solver.blowup_density_error = 0.05;
+    Simulation sim(def);
+    StepResult r;
+    for (int i = 0; i < 20000 && r.ok; ++i) r = sim.step();
+    ASSERT_FALSE(r.ok);
+    EXPECT_NE(r.message.find("blew up at t ="), std::string::npos) << r.message;
+    EXPECT_NE(r.message.find("density error"), std::string::npos) << r.message;
+    // The state is finite and further steps report the same failure.
+    const float* x = sim.positions();
+    for (size_t i = 0; i < sim.fluid_count() * 2; ++i) ASSERT_TRUE(std::isfinite(x[i]));
+    const double t = sim.time();
+    EXPECT_FALSE(sim.step().ok);
+    EXPECT_EQ(sim.time(), t);
+}
+
+TEST(Simulation, RejectsUnknownSolver) {
+    SimulationDef def = small_dam_break(2);
+    def.solver.name = "magic";
+    try {
+        Simulation sim(def);
+        FAIL() << "expected SetupError";
+    } catch (const SetupError& e) {
+        EXPECT_NE(std::string(e.what()).find("wcsph"), std::string::npos) << e.what();
+    }
+}
+
+TEST(Simulation, AdvanceToLandsOnTheRequestedTime) {
+    Simulation sim(small_dam_break(2));
+    ASSERT_TRUE(sim.advance_to(0.01).ok);
+    EXPECT_NEAR(sim.time(), 0.01, sim.def().solver.dt_min);
+}
+
+TEST(Simulation, PointerForcePushesParticlesAway) {
+    SimulationDef def = small_dam_break(2);
+    def.gravity = {0, 0, 0};
+    Simulation sim(def);
+    PointerForce f;
+    f.center[0] = 0.05;
+    f.center[1] = 0.05;
+    f.radius = 0.03;
+    f.strength = 100.0;
+    sim.set_user_force(make_pointer_force(f));
+    for (int i = 0; i < 20; ++i) ASSERT_TRUE(sim.step().ok);
+    // Particles right of the centre move right, those left of it move left.
+    const float* x = sim.positions();
+    const float* v = sim.velocities();
+    int right = 0, left = 0;
+    for (size_t i = 0; i < sim.fluid_count(); ++i) {
+        const float dx = x[2 * i] - 0.05f, dy = x[2 * i + 1] - 0.05f;
+        if (dx * dx + dy * dy > 0.02f * 0.02f || std::fabs(dy) > 0.006f) continue;
+        if (dx > 0.005f && v[2 * i] > 0.0f) ++right;
+        if (dx < -0.005f && v[2 * i] < 0.0f) ++left;
+    }
+    EXPECT_GT(right, 3);
+    EXPECT_GT(left, 3);
+}

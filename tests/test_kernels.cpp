@@ -1,0 +1,77 @@
+// Kernel properties: normalisation, gradient antisymmetry and consistency, compact support, 2D and 3D.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "kernels/kernel.h"
+
+using namespace rivulet;
+
+namespace {
+
+// Midpoint-rule integral of W over a fine lattice covering the support. The kernels are C1 or smoother,
+// so the quadrature error at n = 100 (2D) / 40 (3D) cells per radius is far below the 1e-3 bound asked
+// for; a wrong normalisation constant (the usual bug: 2D and 3D sigma swapped, h vs H) is off by >10%.
+template <int D>
+double integral(const Kernel<D>& w, int cells_per_radius) {
+    const double H = w.support_radius();
+    const double dx = H / cells_per_radius;
+    const int n = cells_per_radius;
+    double sum = 0.0;
+    for (int k = (D == 3 ? -n : 0); k < (D == 3 ? n : 1); ++k)
+        for (int j = -n; j < n; ++j)
+            for (int i = -n; i < n; ++i) {
+                const double x = (i + 0.5) * dx, y = (j + 0.5) * dx, z = D == 3 ? (k + 0.5) * dx : 0.0;
+                sum += w.value(static_cast<float>(std::sqrt(x * x + y * y + z * z)));
+            }
+    return sum * std::pow(dx, D);
+}
+
+const KernelType kTypes[] = {KernelType::cubic_spline, KernelType::wendland_c2};
+
+}  // namespace
+
+TEST(Kernels, NormalisedIn2D) {
+    for (KernelType t : kTypes) EXPECT_NEAR(integral(Kernel<2>(t, 0.02f), 100), 1.0, 1e-3) << static_cast<int>(t);
+}
+
+TEST(Kernels, NormalisedIn3D) {
+    for (KernelType t : kTypes) EXPECT_NEAR(integral(Kernel<3>(t, 0.02f), 40), 1.0, 1e-3) << static_cast<int>(t);
+}
+
+TEST(Kernels, CompactSupport) {
+    for (KernelType t : kTypes) {
+        Kernel<3> w(t, 0.05f);
+        EXPECT_EQ(w.value(0.05f), 0.0f);
+        EXPECT_EQ(w.value(0.07f), 0.0f);
+        EXPECT_EQ(w.derivative(0.05f), 0.0f);
+        EXPECT_GT(w.value(0.0499f), 0.0f);
+        EXPECT_GT(w.self_value(), w.value(0.01f));
+    }
+}
+
+TEST(Kernels, GradientAntisymmetricAndMatchesDerivative) {
+    for (KernelType t : kTypes) {
+        Kernel<3> w(t, 0.05f);
+        const Vec<3> xij{{0.011f, -0.007f, 0.02f}};
+        const float r = length(xij);
+        const Vec<3> gij = w.gradient(xij, r), gji = w.gradient(-xij, r);
+        for (int a = 0; a < 3; ++a) EXPECT_FLOAT_EQ(gij[a], -gji[a]);
+        // grad W points from j to i scaled by dW/dr < 0, i.e. against xij.
+        EXPECT_LT(dot(gij, xij), 0.0f);
+        // Derivative against a central finite difference; float32 round-off of the difference quotient
+        // with step 1e-4 H is ~1e-3 relative, so 1e-2 relative leaves margin without hiding a factor error.
+        for (float q : {0.1f, 0.3f, 0.49f, 0.51f, 0.8f, 0.95f}) {
+            const float rr = q * 0.05f, e = 5e-6f;
+            const float fd = (w.value(rr + e) - w.value(rr - e)) / (2 * e);
+            EXPECT_NEAR(w.derivative(rr), fd, 1e-2f * std::fabs(fd) + 1e-3f) << "q=" << q;
+        }
+    }
+}
+
+TEST(Kernels, ZeroGradientAtOrigin) {
+    Kernel<2> w(KernelType::cubic_spline, 0.02f);
+    const Vec<2> g = w.gradient(Vec<2>{}, 0.0f);
+    EXPECT_EQ(g[0], 0.0f);
+    EXPECT_EQ(g[1], 0.0f);
+}
