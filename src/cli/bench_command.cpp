@@ -1,0 +1,84 @@
+// `rivulet bench`: time N steps of a scene after a warm-up (no output files).
+#include <chrono>
+#include <cstdio>
+
+#include <nlohmann/json.hpp>
+
+#include "cli/commands.h"
+#include "cli/progress.h"
+#include "scene/scene.h"
+#include "simulation.h"
+
+namespace rivulet::cli {
+
+int bench_command(const BenchArgs& args) {
+    SimulationDef def;
+    std::string path;
+    try {
+        path = find_scene(args.scene);
+        def = load_scene(path, args.sets);
+    } catch (const SceneError& e) {
+        std::fprintf(stderr, "rivulet: %s\n", e.what());
+        return kExitBadInput;
+    }
+    std::unique_ptr<JobSystem> jobs = make_job_system(args.threads);
+    std::unique_ptr<Simulation> sim;
+    try {
+        sim = std::make_unique<Simulation>(def, jobs.get());
+    } catch (const SetupError& e) {
+        std::fprintf(stderr, "rivulet: %s: %s\n", path.c_str(), e.what());
+        return kExitBadInput;
+    }
+    auto run_steps = [&](int n) {
+        for (int i = 0; i < n; ++i) {
+            const StepResult r = sim->step();
+            if (!r.ok) {
+                std::fprintf(stderr, "rivulet: the simulation blew up during the benchmark: %s\n", r.message.c_str());
+                return false;
+            }
+        }
+        return true;
+    };
+    if (!run_steps(args.warmup)) return kExitBlowUp;
+    const auto t0 = std::chrono::steady_clock::now();
+    if (!run_steps(args.steps)) return kExitBlowUp;
+    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const Stats stats = sim->stats();
+
+    const double particles = static_cast<double>(sim->fluid_count());
+    const double particle_steps = particles * args.steps;
+    const double rate = wall > 0 ? particle_steps / wall : 0.0;
+    const double ns = particle_steps > 0 ? 1e9 * wall / particle_steps : 0.0;
+    std::printf("scene            %s\n", scene_name(path).c_str());
+    std::printf("solver           %s\n", def.solver.name.c_str());
+    std::printf("dimension        %d\n", def.dimension);
+    std::printf("particles        %s fluid, %s boundary\n", grouped(sim->fluid_count()).c_str(),
+                grouped(sim->boundary_count()).c_str());
+    std::printf("threads          %d\n", jobs->thread_count());
+    std::printf("steps            %d after %d warm-up steps (t = %.4g s)\n", args.steps, args.warmup, sim->time());
+    std::printf("wall time        %.4f s\n", wall);
+    std::printf("particle-steps/s %.4g\n", rate);
+    std::printf("ns/particle-step %.2f\n", ns);
+    std::printf("density error    %.3g%% average at the end\n", 100.0 * stats.density_error_avg);
+    std::printf("memory           %.1f MiB\n", static_cast<double>(sim->memory_bytes()) / (1024.0 * 1024.0));
+    if (args.json) {
+        nlohmann::ordered_json j;
+        j["scene"] = scene_name(path);
+        j["particles"] = sim->fluid_count();
+        j["boundary_particles"] = sim->boundary_count();
+        j["steps"] = args.steps;
+        j["warmup"] = args.warmup;
+        j["wall_seconds"] = wall;
+        j["particle_steps_per_second"] = rate;
+        j["ns_per_particle_step"] = ns;
+        j["density_error_avg"] = stats.density_error_avg;
+        j["solver"] = def.solver.name;
+        j["threads"] = jobs->thread_count();
+        j["dimension"] = def.dimension;
+        j["memory_bytes"] = sim->memory_bytes();
+        std::printf("%s\n", j.dump().c_str());
+    }
+    return kExitOk;
+}
+
+}  // namespace rivulet::cli

@@ -1,0 +1,72 @@
+// File formats for particle data: CSV frames, VTK XML PolyData (.vtp), ParaView series (.pvd) and the
+// per-frame stats table. These build the file contents in memory; output.h writes them to disk.
+#pragma once
+#include <cstddef>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "simulation.h"
+
+namespace rivulet {
+
+/// A view of one instant of the fluid (pointers are not owned). Velocities, densities, pressures and
+/// ids may be null (boundary files carry positions only).
+struct FrameData {
+    int dimension = 2;                   ///< 2 or 3.
+    size_t count = 0;                    ///< Particles.
+    double time = 0.0;                   ///< Simulated time (s).
+    const float* positions = nullptr;    ///< count * dimension (m).
+    const float* velocities = nullptr;   ///< count * dimension (m/s).
+    const float* densities = nullptr;    ///< count (kg/m^3).
+    const float* pressures = nullptr;    ///< count (Pa).
+    const uint32_t* ids = nullptr;       ///< count stable ids.
+};
+
+/// The fluid of `sim` as it is now.
+FrameData fluid_frame(const Simulation& sim);
+/// The boundary (wall and obstacle) particles of `sim`: positions only.
+FrameData boundary_frame(const Simulation& sim);
+
+/// Time as written in stats.csv and frames.pvd, so that the two match exactly ("0.0200001").
+std::string time_text(double t);
+
+/// CSV text: header x,y,vx,vy,density,pressure (2D) or x,y,z,vx,vy,vz,density,pressure (3D), one row per
+/// particle; with null velocities only the coordinates.
+std::string csv_frame(const FrameData& frame);
+
+/// VTK XML PolyData: Points (z = 0 in 2D), one vertex cell per particle, and the point data present in
+/// `frame` (density, pressure, velocity with 3 components, id), as raw little-endian appended data; the
+/// simulated time as field data TimeValue.
+std::string vtp_frame(const FrameData& frame);
+
+/// A ParaView series file (.pvd) listing frame files and their simulated times.
+class PvdSeries {
+public:
+    /// Adds `file` (relative to the .pvd) at simulated time `time` (s).
+    void add(const std::string& file, double time);
+    /// The .pvd text.
+    std::string text() const;
+
+private:
+    std::vector<std::pair<std::string, double>> entries_;
+};
+
+/// The stats table: one row per frame.
+class StatsTable {
+public:
+    /// Column names, comma separated.
+    static const char* header();
+    /// Adds a row; `solver_iterations` and `divergence_iterations` are averages per step since the last row.
+    void add(const Stats& stats, double solver_iterations, double divergence_iterations);
+    /// Rows written so far.
+    size_t rows() const { return rows_; }
+    /// The CSV text with the header line.
+    std::string text() const;
+
+private:
+    std::string body_;
+    size_t rows_ = 0;
+};
+
+}  // namespace rivulet

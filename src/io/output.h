@@ -1,0 +1,56 @@
+// An output directory of a run: scene.json (the effective scene), boundary.vtp/.csv, frame_NNNNN.vtp/.csv,
+// frames.pvd, stats.csv and, after a blow-up, last_good.vtp/.csv. Every file is written whole through a
+// temporary name, and frames.pvd and stats.csv are rewritten after each frame, so the directory is
+// consistent at every moment: frame k is the instant of stats row k and of the k-th entry of frames.pvd.
+#pragma once
+#include <string>
+
+#include "io/formats.h"
+#include "simulation.h"
+
+namespace rivulet {
+
+/// Frame file format of an output directory.
+enum class FrameFormat {
+    vtk,   ///< frame_NNNNN.vtp + frames.pvd + boundary.vtp.
+    csv,   ///< frame_NNNNN.csv + boundary.csv.
+    none,  ///< No frames; stats.csv and scene.json only.
+};
+
+/// Parses "vtk", "csv" or "none"; throws std::invalid_argument otherwise.
+FrameFormat parse_frame_format(const std::string& name);
+
+/// Writes one run's files into a directory.
+class OutputDir {
+public:
+    /// Creates `dir` (with parents) if needed and checks that a file can be written there; removes frame
+    /// files of an earlier run (frame_*.vtp/.csv, last_good.*). Throws IoError naming the directory.
+    OutputDir(std::string dir, FrameFormat format);
+
+    /// Writes scene.json.
+    void write_scene(const std::string& scene_json);
+    /// Writes the boundary particles once (boundary.vtp or boundary.csv).
+    void write_boundary(const Simulation& sim);
+    /// Writes the next frame and its stats row; `solver_iterations` and `divergence_iterations` are the
+    /// averages per step since the previous frame. Returns the stats row written.
+    Stats write_frame(const Simulation& sim, double solver_iterations, double divergence_iterations);
+    /// After a blow-up: writes the simulation's (last good) state as last_good.vtp/.csv, with its stats row
+    /// and series entry. Returns the stats row written.
+    Stats write_last_good(const Simulation& sim, double solver_iterations, double divergence_iterations);
+
+    const std::string& dir() const { return dir_; }   ///< The directory.
+    size_t frames_written() const { return frames_; } ///< Numbered frames written.
+
+private:
+    std::string path(const std::string& name) const;
+    Stats write_state(const Simulation& sim, const std::string& stem, double solver_iterations,
+                     double divergence_iterations);
+
+    std::string dir_;
+    FrameFormat format_;
+    PvdSeries series_;
+    StatsTable stats_;
+    size_t frames_ = 0;
+};
+
+}  // namespace rivulet
