@@ -92,7 +92,7 @@ public:
     void apply_eos();
     /// a_i = gravity + viscosity (+ boundary viscosity); fills xsph_dv when XSPH is on; then the user force.
     void compute_non_pressure_accelerations();
-    /// a_i += symmetric pressure force (Monaghan) from fluid and mirrored pressure from boundary (Akinci 2012).
+    /// a_i += symmetric pressure force (Monaghan) from fluid and the boundary pressure force (Akinci 2012).
     void add_pressure_accelerations();
     /// Largest |v| (m/s) and |a| (m/s^2) over fluid particles.
     void max_speed_and_acceleration(float& vmax, float& amax) const;
