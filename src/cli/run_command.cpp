@@ -137,10 +137,11 @@ int run_command(const RunArgs& args) {
                 const uint64_t s0 = sim->step_count();
                 const StepResult r = near ? sim->advance_to(target) : sim->step();
                 if (!r.ok) {
+                    tally.steps_taken(sim->step_count() - s0, sim->time() - t0, sim->solver_report());
                     progress.finish();
-                    std::fprintf(stderr, "rivulet: the simulation blew up: %s\n", r.message.c_str());
+                    std::fprintf(stderr, "rivulet: the simulation %s\n", r.message.c_str());
                     out->write_last_good(*sim, tally.frame_iterations(), tally.frame_divergence_iterations());
-                    std::fprintf(stderr, "rivulet: kept %zu frames and wrote the last good state (t = %.6g s) as "
+                    std::fprintf(stderr, "rivulet: kept %zu frame(s) and wrote the last good state (t = %.6g s) as "
                                  "last_good in %s\n", out->frames_written(), sim->time(), dir.c_str());
                     print_summary(*sim, tally, wall(), dir, false);
                     return kExitBlowUp;

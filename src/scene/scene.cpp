@@ -70,14 +70,15 @@ public:
     /// Remembers that the override `text` set `path` ("fluid_blocks.0.max").
     void add_override(const std::string& path, const std::string& text) { overrides_[path] = text; }
 
-    /// Throws a SceneError about `path`, naming the --set that caused it when one did.
-    [[noreturn]] void fail(const std::string& path, const std::string& message) const {
+    /// Throws a SceneError about `path`, naming the --set that caused it when one did. `name_path`: start the
+    /// message with the path (messages that quote the path themselves do not).
+    [[noreturn]] void fail(const std::string& path, const std::string& message, bool name_path = true) const {
         for (const auto& [set_path, text] : overrides_) {
             const bool related = path == set_path || path.rfind(set_path + ".", 0) == 0 ||
                                  set_path.rfind(path + ".", 0) == 0;
             if (related) throw SceneError(name_ + ": --set " + text + ": " + message);
         }
-        throw SceneError(name_ + ": " + (path.empty() ? "" : path + ": ") + message);
+        throw SceneError(name_ + ": " + (path.empty() || !name_path ? "" : path + ": ") + message);
     }
 
 private:
@@ -222,7 +223,7 @@ std::set<std::string> read_item(const Json& json, const std::vector<ParamDeclOf<
     for (const auto& [key, value] : json.items()) {
         const std::string path = prefix + "." + key;
         const auto decl = std::find_if(decls.begin(), decls.end(), [&key = key](const auto& d) { return key == d.path; });
-        if (decl == decls.end()) source.fail(path, unknown_key_message(path, valid));
+        if (decl == decls.end()) source.fail(path, unknown_key_message(path, valid), false);
         decl->set(item, read_value(value, *decl, dimension, source, path));
         seen.insert(key);
     }
@@ -285,7 +286,7 @@ void read_object(const Json& object, const std::string& prefix, SimulationDef& d
             }
             read_object(value, path, def, source, groups, valid);
         } else {
-            source.fail(path, unknown_key_message(path, valid));
+            source.fail(path, unknown_key_message(path, valid), false);
         }
     }
 }
@@ -465,6 +466,7 @@ std::string find_scene(const std::string& name_or_path) {
     std::error_code ec;
     if (fs::is_regular_file(name_or_path, ec)) return name_or_path;
     const bool bare = name_or_path.find('/') == std::string::npos;
+    const bool has_extension = fs::path(name_or_path).extension() == ".json";
     if (bare) {
         for (const std::string& candidate : {name_or_path, name_or_path + ".json"}) {
             const fs::path p = fs::path(scenes_dir()) / candidate;
@@ -474,7 +476,7 @@ std::string find_scene(const std::string& name_or_path) {
     std::vector<std::string> names;
     for (const SceneInfo& s : list_scenes()) names.push_back(s.name);
     std::string message = name_or_path + ": no such scene file";
-    if (bare && !names.empty()) {
+    if (bare && !has_extension && !names.empty()) {
         message += " or shipped scene (shipped: " + join(names, ", ") + ")";
         const std::string near = nearest_name(fs::path(name_or_path).stem().string(), names);
         message += "; did you mean \"" + near + "\"?";

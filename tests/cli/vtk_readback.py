@@ -52,6 +52,8 @@ def main():
         if ds.get("timestep") != row["time"]:
             fail(f"frame {k}: pvd timestep {ds.get('timestep')} != stats.csv time {row['time']}")
         expected_name = f"frame_{k:05d}.vtp"
+        if k == len(rows) - 1 and ds.get("file") == "last_good.vtp":
+            expected_name = "last_good.vtp"  # after a blow-up, the last good state ends the series
         if ds.get("file") != expected_name:
             fail(f"frame {k}: pvd names {ds.get('file')}, expected {expected_name}")
         poly = read_polydata(os.path.join(out, ds.get("file")))

@@ -1,0 +1,17 @@
+#!/usr/bin/env bash
+# `rivulet bench --json` ends with one JSON object carrying the documented keys (values are not judged:
+# speed is measured in benchmarks, not tests).
+#   bench_json.sh RIVULET
+set -euo pipefail
+rivulet="$1"
+"$rivulet" bench dam_break_2d --set particle_spacing=0.0146 --steps 5 --warmup 2 --threads 1 --json | tail -1 |
+/usr/bin/python3 -c '
+import json, sys
+j = json.load(sys.stdin)
+for key in ("particles", "steps", "wall_seconds", "particle_steps_per_second", "ns_per_particle_step",
+            "density_error_avg", "solver", "threads", "dimension", "memory_bytes"):
+    assert key in j, key
+assert j["particles"] == 200 and j["steps"] == 5 and j["threads"] == 1 and j["dimension"] == 2, j
+assert j["solver"] == "wcsph", j
+print("OK", j)
+'
