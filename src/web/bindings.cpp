@@ -56,6 +56,9 @@ enum HeaderSlot : int {
     kSolverIterations,      ///< Pressure iterations of the last step.
     kFailed,                ///< 1 once the run has blown up (see error()).
     kDimension,             ///< 2 or 3.
+    kGeneration = 20,       ///< Written by the worker: which load/rebuild the frame belongs to.
+    kFrameCount = 21,       ///< Written by the worker: particles in the frame buffer (0: buffer too small).
+    kSequence = 22,         ///< Written by the worker: frame number.
     kHeaderSize = 24,
 };
 
@@ -311,6 +314,32 @@ std::string solvers() {
     return out.dump();
 }
 
+/// Names and indices of the header slots: {"time": 0, ...} (the worker reads the layout from here).
+std::string header_layout() {
+    return nlohmann::json{{"time", kTime},
+                          {"step", kStep},
+                          {"dt", kDt},
+                          {"particles", kParticles},
+                          {"densityErrorAvg", kDensityErrorAvg},
+                          {"densityErrorMax", kDensityErrorMax},
+                          {"kineticEnergy", kKineticEnergy},
+                          {"potentialEnergy", kPotentialEnergy},
+                          {"maxSpeed", kMaxSpeed},
+                          {"fieldMin", kFieldMin},
+                          {"fieldMax", kFieldMax},
+                          {"fieldId", kFieldId},
+                          {"stepsDone", kStepsDone},
+                          {"advanceMs", kAdvanceMs},
+                          {"solverIterations", kSolverIterations},
+                          {"failed", kFailed},
+                          {"dimension", kDimension},
+                          {"generation", kGeneration},
+                          {"frameCount", kFrameCount},
+                          {"sequence", kSequence},
+                          {"size", kHeaderSize}}
+        .dump();
+}
+
 /// "threads" or "single".
 std::string build_variant() { return RIVULET_WEB_BUILD; }
 
@@ -359,6 +388,7 @@ EMSCRIPTEN_BINDINGS(rivulet_web) {
         .function("solver", &WebSimulation::solver);
     function("parametersJson", &rivulet::web::parameters);
     function("solversJson", &rivulet::web::solvers);
+    function("headerLayoutJson", &rivulet::web::header_layout);
     function("buildVariant", &rivulet::web::build_variant);
     function("version", &rivulet::web::library_version);
 }
