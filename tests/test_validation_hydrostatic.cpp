@@ -14,13 +14,25 @@ using namespace rivulet_validation;
 
 // Case: a 0.2 m x 0.2 m water column in a 0.2 m x 0.3 m closed tank at spacing 5 mm (40 x 40 = 1600
 // particles, 20 layers per 0.1 m). c0 = 20 m/s: hydrostatic compression at the bottom is
-// g H / c0^2 = 0.5%, so the profile is close to incompressible. Artificial viscosity alpha = 0.1 lets the
-// initial acoustic transient (the column starts at rest density with no pressure and sags) die out.
+// g H / c0^2 = 0.5%, so the profile is close to incompressible. Artificial viscosity alpha = 0.1.
+//
+// Settling. The column starts at rest density with no pressure, so it sags and rings in its acoustic
+// modes (fundamental period 4 H / c0 = 0.04 s, pressure swing ~ rho0 c0 |v|). Viscosity alone barely
+// damps that mode (Monaghan's term acts like nu ~ alpha c0 h / 8 ~ 6e-4 m^2/s, a decay rate nu k^2 ~ 0.04/s
+// for k = pi / 2H); measured: after 2 s with alpha = 0.1 the column still rings at 0.05 m/s, which swings
+// the pressure by ~1 kPa, half of rho g H. So the test relaxes it first (dynamic relaxation): for
+// t < kRelaxTime a drag a = -v / tau is added through the public user-force hook (tau = 10 ms: the
+// fundamental decays as exp(-t / 2 tau), by e^-50 in 1 s). The drag vanishes at rest, so it does not change
+// the equilibrium; then the column runs kFreeTime without drag, to show that the state it settled to is an
+// equilibrium of the SPH forces alone, and is judged at the end.
 constexpr double kSpacing = 0.005;
 constexpr double kWidth = 0.2;
 constexpr double kDepth = 0.2;
 constexpr double kTankHeight = 0.3;
-constexpr double kSettleTime = 2.0;  // s: about 50 acoustic periods 4 H / c0 = 0.04 s
+constexpr double kRelaxTime = 1.0;  // s
+constexpr double kDragTau = 0.01;   // s
+constexpr double kFreeTime = 0.5;   // s, about 12 acoustic periods
+constexpr double kSettleTime = kRelaxTime + kFreeTime;
 
 rivulet::SimulationDef hydrostatic_def() {
     rivulet::SimulationDef def;
@@ -47,10 +59,16 @@ TEST(ValidationHydrostatic, LayerAveragedPressureMatchesRhoGDepth) {
     rivulet::Simulation sim(def, &pool);
     const double rho0 = def.fluid.rest_density;
 
-    size_t worst_outside = 0;
-    const std::string err = run_until(sim, kSettleTime, 50, [&](const rivulet::Simulation& s) {
-        worst_outside = std::max(worst_outside, count_outside_domain(s));
+    sim.set_user_force([](const rivulet::UserForceArgs& f) {
+        for (size_t k = 0; k < f.count * f.dimension; ++k) f.accelerations[k] -= f.velocities[k] / kDragTau;
     });
+    size_t worst_outside = 0;
+    auto watch = [&](const rivulet::Simulation& s) { worst_outside = std::max(worst_outside, count_outside_domain(s)); };
+    std::string err = run_until(sim, kRelaxTime, 50, watch);
+    ASSERT_EQ(err, "") << "the hydrostatic tank blew up while relaxing";
+    const double speed_relaxed = sim.stats().max_speed;
+    sim.set_user_force(nullptr);
+    err = run_until(sim, kSettleTime, 50, watch);
     ASSERT_EQ(err, "") << "the hydrostatic tank blew up";
     EXPECT_EQ(worst_outside, 0u) << "fluid particles left the closed tank during settling";
 
@@ -79,8 +97,9 @@ TEST(ValidationHydrostatic, LayerAveragedPressureMatchesRhoGDepth) {
     const double H = sum_y[top] / count[top] + 0.5 * kSpacing;
     const rivulet::Stats st = sim.stats();
     std::printf("[hydrostatic] t = %.3f s, %llu steps, %zu particles, free surface H = %.5f m (initial %.3f m), "
-                "max speed %.2e m/s\n",
-                sim.time(), static_cast<unsigned long long>(sim.step_count()), n, H, kDepth, st.max_speed);
+                "max speed %.2e m/s after relaxing, %.2e m/s at the end\n",
+                sim.time(), static_cast<unsigned long long>(sim.step_count()), n, H, kDepth, speed_relaxed,
+                st.max_speed);
 
     // Tolerance (issue 2): 2% of rho0 g H. The layers within one support radius plus one spacing of the
     // free surface are skipped: there the SPH density sum is truncated by the missing neighbours above, so
