@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <regex>
 #include <set>
 #include <sstream>
 
@@ -435,7 +436,20 @@ std::string scene_to_json(const SimulationDef& def) {
             root["obstacles"] = obstacles;
         }
     }
-    return root.dump(2) + "\n";
+    // Number lists on one line ("min": [0.0, 0.0]), as people write them.
+    const std::string text = root.dump(2);
+    static const std::regex number_list(R"(\[\s*(-?[0-9][-+0-9.eE]*(\s*,\s*-?[0-9][-+0-9.eE]*)*)\s*\])");
+    static const std::regex spaces(R"(\s*,\s*)");
+    std::string out;
+    auto begin = std::sregex_iterator(text.begin(), text.end(), number_list);
+    size_t last = 0;
+    for (auto it = begin; it != std::sregex_iterator(); ++it) {
+        out.append(text, last, static_cast<size_t>(it->position()) - last);
+        out += "[" + std::regex_replace((*it)[1].str(), spaces, ", ") + "]";
+        last = static_cast<size_t>(it->position() + it->length());
+    }
+    out.append(text, last, std::string::npos);
+    return out + "\n";
 }
 
 std::string scenes_dir() { return RIVULET_SCENES_DIR; }
