@@ -56,6 +56,8 @@ enum HeaderSlot : int {
     kSolverIterations,      ///< Pressure iterations of the last step.
     kFailed,                ///< 1 once the run has blown up (see error()).
     kDimension,             ///< 2 or 3.
+    kFieldLow,              ///< 1st percentile of the displayed field (the page's auto range).
+    kFieldHigh,             ///< 99th percentile of the displayed field.
     kGeneration = 20,       ///< Written by the worker: which load/rebuild the frame belongs to.
     kFrameCount = 21,       ///< Written by the worker: particles in the frame buffer (0: buffer too small).
     kSequence = 22,         ///< Written by the worker: frame number.
@@ -186,6 +188,17 @@ public:
             hi = std::max(hi, v);
         }
         if (!(lo <= hi)) lo = hi = 0.0f;
+        // Percentiles for the auto range: a few surface particles with low density must not wash out the
+        // colours of the bulk.
+        scratch_.assign(field_.begin(), field_.end());
+        float p_lo = lo, p_hi = hi;
+        if (scratch_.size() > 20) {
+            const size_t k_lo = scratch_.size() / 100, k_hi = scratch_.size() - 1 - scratch_.size() / 100;
+            std::nth_element(scratch_.begin(), scratch_.begin() + k_lo, scratch_.end());
+            p_lo = scratch_[k_lo];
+            std::nth_element(scratch_.begin(), scratch_.begin() + k_hi, scratch_.end());
+            p_hi = scratch_[k_hi];
+        }
         const Stats s = sim_->stats();
         header_[kTime] = s.time;
         header_[kStep] = static_cast<double>(s.step);
@@ -199,6 +212,8 @@ public:
         header_[kFieldMin] = lo;
         header_[kFieldMax] = hi;
         header_[kFieldId] = f;
+        header_[kFieldLow] = std::isfinite(p_lo) ? p_lo : lo;
+        header_[kFieldHigh] = std::isfinite(p_hi) ? p_hi : hi;
         header_[kSolverIterations] = sim_->solver_report().iterations;
         header_[kFailed] = failed_ ? 1.0 : 0.0;
         header_[kDimension] = sim_->dimension();
@@ -298,6 +313,7 @@ private:
     SimulationDef def_;
     std::string source_name_ = "scene";
     std::vector<float> field_;
+    std::vector<float> scratch_;  // percentile work space
     std::array<double, kHeaderSize> header_{};
     bool failed_ = false;
     std::string error_;
@@ -333,6 +349,8 @@ std::string header_layout() {
                           {"solverIterations", kSolverIterations},
                           {"failed", kFailed},
                           {"dimension", kDimension},
+                          {"fieldLow", kFieldLow},
+                          {"fieldHigh", kFieldHigh},
                           {"generation", kGeneration},
                           {"frameCount", kFrameCount},
                           {"sequence", kSequence},

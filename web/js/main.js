@@ -77,7 +77,7 @@ class App {
       await this.loadScene(name, this.query.overrides, { fromUrl: true });
     } catch (e) {
       this.showError(e.message);
-      if (name !== defaultScene) await this.loadScene(defaultScene, new Map());
+      if (name !== defaultScene || this.query.overrides.size) await this.loadScene(defaultScene, new Map(), { fromUrl: true });
     }
   }
 
@@ -139,8 +139,10 @@ class App {
     this.generation = info.generation;
     this.scene = info;
     this.values = info.values;
-    this.failedMessage = '';
-    this.hideError();
+    if (this.failedMessage) {
+      this.failedMessage = '';
+      this.hideError();
+    }
     this.renderer.setScene(info);
     this.plots.clear(info.dimension);
     this.samples.length = 0;
@@ -251,8 +253,8 @@ class App {
     last.fieldMin = h[L.fieldMin];
     last.fieldMax = h[L.fieldMax];
     if (this.view.autoRange && h[L.fieldId] === fieldIndex(this.view.field)) {
-      this.view.lo = last.fieldMin;
-      this.view.hi = last.fieldMax;
+      this.view.lo = h[L.fieldLow];
+      this.view.hi = h[L.fieldHigh];
       this.rangeGui?.forEach((c) => c.updateDisplay());
     }
     this.renderer.view.lo = this.view.lo;
@@ -531,10 +533,10 @@ class App {
     viewF.add(this.view, 'colormap', colormapNames).name('colour map').onChange(() => this.applyView() || this.writeUrl());
     this.styleController = viewF.add(this.view, 'style', ['particles', 'continuous']).name('2D style')
       .onChange(() => this.applyView() || this.writeUrl());
-    viewF.add(this.view, 'autoRange').name('auto range').onChange(() => this.writeUrl());
+    viewF.add(this.view, 'autoRange').name('auto range (1-99%)').onChange(() => this.writeUrl());
     this.rangeGui = [
-      viewF.add(this.view, 'lo').name('range min').onFinishChange(() => this.fixRange()),
-      viewF.add(this.view, 'hi').name('range max').onFinishChange(() => this.fixRange()),
+      viewF.add(this.view, 'lo').name('range min').decimals(4).onFinishChange(() => this.fixRange()),
+      viewF.add(this.view, 'hi').name('range max').decimals(4).onFinishChange(() => this.fixRange()),
     ];
     viewF.add(this.view, 'points', 0.3, 3, 0.05).name('particle size').onChange(() => this.applyView() || this.writeUrl());
     const ptrF = (this.pointerGui = gui.addFolder('pointer (drag on the liquid)'));
