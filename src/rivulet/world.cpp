@@ -42,7 +42,8 @@ World<D>::World(const SimulationDef& d, JobSystem& j) : def(d), jobs(&j) {
     configure(def);
     sort_particles();
     compute_density();
-    apply_eos();
+    compute_boundary_density();
+    apply_eos(true);
 }
 
 // Number of boundary layers: enough to fill the kernel support behind a wall.
@@ -83,16 +84,22 @@ void World<D>::build_particles() {
     fluid.id.resize(n);
     for (size_t i = 0; i < n; ++i) fluid.id[i] = static_cast<uint32_t>(i);
 
-    // Boundary: domain walls and obstacle shells.
-    boundary.x = sample_box_walls<D>(lower, upper, dx, layers);
-    for (const ObstacleDef& o : def.obstacles) {
-        std::vector<Vec<D>> shell = sample_obstacle<D>(o, dx, layers);
-        boundary.x.insert(boundary.x.end(), shell.begin(), shell.end());
+    // Boundary: domain walls and obstacle shells, sampled twice as thick as kept. The outer half only serves
+    // as virtual solid that completes the neighbourhoods of the kept layers (see virtual_fluid).
+    const float kept = static_cast<float>(layers) * dx;
+    std::vector<Vec<D>> solid;
+    for (const Vec<D>& x : sample_box_walls<D>(lower, upper, dx, 2 * layers)) {
+        float outside = 0.0f;
+        for (int a = 0; a < D; ++a) outside = std::max(outside, std::max(lower[a] - x[a], x[a] - upper[a]));
+        (outside < kept ? boundary.x : solid).push_back(x);
     }
+    for (const ObstacleDef& o : def.obstacles)
+        for (const Vec<D>& x : sample_obstacle<D>(o, dx, 2 * layers))
+            (obstacle_signed_distance<D>(o, x) > -kept ? boundary.x : solid).push_back(x);
 
-    // Grids cover the domain, the wall layers and one cell of slack.
+    // Grids cover the domain, the sampled wall layers and one cell of slack.
     const float H = static_cast<float>(def.fluid.kernel.support_ratio * def.particle_spacing);
-    const Vec<D> margin = Vec<D>::splat(static_cast<float>(layers) * dx + H);
+    const Vec<D> margin = Vec<D>::splat(2.0f * kept + H);
     grid.init(lower - margin, upper + margin, H);
     boundary.grid = grid;
     std::vector<uint32_t> order, keys;
@@ -125,10 +132,16 @@ void World<D>::build_particles() {
                 }
                 if (near && !blocked) band.push_back(x);
             }
+    const size_t fluid_band = band.size();
+    band.insert(band.end(), solid.begin(), solid.end());
     boundary.virtual_grid = grid;
     boundary.virtual_grid.sort(band.data(), band.size(), order, keys);
     boundary.virtual_fluid.resize(band.size());
-    for (size_t k = 0; k < order.size(); ++k) boundary.virtual_fluid[k] = band[order[k]];
+    boundary.virtual_is_solid.resize(band.size());
+    for (size_t k = 0; k < order.size(); ++k) {
+        boundary.virtual_fluid[k] = band[order[k]];
+        boundary.virtual_is_solid[k] = order[k] >= fluid_band;
+    }
 }
 
 template <int D>
@@ -200,6 +213,42 @@ void World<D>::compute_boundary_volumes() {
             boundary.volume[b] = 1.0f / sum;
         }
     });
+    boundary.rest_density_part.assign(boundary.size(), 0.0f);
+    boundary.rho.assign(boundary.size(), c.rest_density);
+    boundary.p.assign(boundary.size(), 0.0f);
+    const float lattice_volume = c.mass / c.rest_density;
+    parallel_for(*jobs, boundary.size(), kGrain, [&](size_t b0, size_t b1) {
+        for (size_t b = b0; b < b1; ++b) {
+            const Vec<D> xb = boundary.x[b];
+            float sum = 0.0f;
+            for_each_boundary_neighbor(xb, [&](uint32_t k, const Vec<D>&, float r2) {
+                sum += boundary.volume[k] * W.value(std::sqrt(r2));
+            });
+            // The virtual solid behind the kept layers belongs to the wall too (rest-lattice volume each).
+            const float H2 = c.H * c.H;
+            boundary.virtual_grid.for_each_range(xb, [&](uint32_t v0, uint32_t v1) {
+                for (uint32_t v = v0; v < v1; ++v) {
+                    if (!boundary.virtual_is_solid[v]) continue;
+                    const float r2 = length_squared(xb - boundary.virtual_fluid[v]);
+                    if (r2 < H2) sum += lattice_volume * W.value(std::sqrt(r2));
+                }
+            });
+            boundary.rest_density_part[b] = c.rest_density * sum;
+        }
+    });
+}
+
+template <int D>
+void World<D>::compute_boundary_density() {
+    const Kernel<D>& W = c.kernel;
+    const float m = c.mass;
+    parallel_for(*jobs, boundary.size(), kGrain, [&](size_t b0, size_t b1) {
+        for (size_t b = b0; b < b1; ++b) {
+            float sum = 0.0f;
+            for_each_fluid_neighbor(boundary.x[b], [&](uint32_t, const Vec<D>&, float r2) { sum += W.value(std::sqrt(r2)); });
+            boundary.rho[b] = boundary.rest_density_part[b] + m * sum;
+        }
+    });
 }
 
 template <int D>
@@ -238,9 +287,13 @@ void World<D>::compute_density() {
 }
 
 template <int D>
-void World<D>::apply_eos() {
+void World<D>::apply_eos(bool with_boundary) {
     parallel_for(*jobs, fluid.size(), 4 * kGrain, [&](size_t b, size_t e) {
         for (size_t i = b; i < e; ++i) fluid.p[i] = c.eos.pressure(fluid.rho[i]);
+    });
+    if (!with_boundary) return;
+    parallel_for(*jobs, boundary.size(), 4 * kGrain, [&](size_t b0, size_t b1) {
+        for (size_t b = b0; b < b1; ++b) boundary.p[b] = std::max(0.0f, c.eos.pressure(boundary.rho[b]));
     });
 }
 
@@ -310,16 +363,17 @@ void World<D>::add_pressure_accelerations() {
                 const float pj_term = fluid.p[j] / (fluid.rho[j] * fluid.rho[j]);
                 ai -= W.gradient(xij, std::sqrt(r2)) * (m * (pi_term + pj_term));
             });
-            // Boundary, Akinci et al. (2012) eq. (10): a_i -= rho0 V_b (p_i / rho_i^2) grad W_ib. This single term is
-            // the exact gradient of the particle's internal energy through the boundary part of its density
-            // sum, so walls do no net work: the doubled "pressure mirroring" variant was measured to add 13% to
-            // the mechanical energy of a sloshing tank at the first wall impact.
-            if (pi_term != 0.0f) {
-                for_each_boundary_neighbor(xi, [&](uint32_t k, const Vec<D>& xik, float r2) {
-                    if (r2 <= 0.0f) return;
-                    ai -= W.gradient(xik, std::sqrt(r2)) * (rho0 * boundary.volume[k] * pi_term);
-                });
-            }
+            // Boundary: the same symmetric pair force with the boundary particle's own pressure,
+            //   a_i -= sum_b rho0 V_b (p_i/rho_i^2 + p_b/rho_b^2) grad W_ib.
+            // Both terms are exact gradients of internal energies through the density sums, so walls do no net
+            // work. (Pressure mirroring, p_b = p_i, was measured to add 13% to the mechanical energy of a
+            // sloshing tank at the first wall impact; Akinci's single p_i term alone under-supports the bottom
+            // layer, which then sits at twice the hydrostatic pressure.)
+            for_each_boundary_neighbor(xi, [&](uint32_t k, const Vec<D>& xik, float r2) {
+                if (r2 <= 0.0f) return;
+                const float pb_term = boundary.p[k] / (boundary.rho[k] * boundary.rho[k]);
+                ai -= W.gradient(xik, std::sqrt(r2)) * (rho0 * boundary.volume[k] * (pi_term + pb_term));
+            });
             fluid.a[i] += ai;
         }
     });
@@ -489,7 +543,8 @@ void World<D>::compute_field(Field field, float* out) const {
 template <int D>
 size_t World<D>::memory_bytes() const {
     size_t total = bytes_of(fluid.x) + bytes_of(fluid.v) + bytes_of(fluid.a) + bytes_of(fluid.rho) + bytes_of(fluid.p) +
-                   bytes_of(fluid.id) + bytes_of(boundary.x) + bytes_of(boundary.volume) + bytes_of(boundary.virtual_fluid) +
+                   bytes_of(fluid.id) + bytes_of(boundary.x) + bytes_of(boundary.volume) + bytes_of(boundary.virtual_fluid) + bytes_of(boundary.virtual_is_solid) + bytes_of(boundary.rest_density_part) +
+                   bytes_of(boundary.rho) + bytes_of(boundary.p) +
                    boundary.virtual_grid.memory_bytes() + grid.memory_bytes() +
                    boundary.grid.memory_bytes() + bytes_of(xsph_dv) + bytes_of(order_) + bytes_of(keys_) +
                    bytes_of(scratch_vec_) + bytes_of(scratch_float_) + bytes_of(scratch_id_);

@@ -44,7 +44,16 @@ struct BoundaryParticles {
     /// Rest-lattice fluid positions within one support radius of the boundary. They complete the
     /// neighbourhood of boundary particles when their volumes are computed, so a wall of regular layers
     /// gets exactly the lattice volume and an irregular sampling the right share of it.
+    /// Also holds the virtual solid behind the kept wall layers (flagged in virtual_is_solid), which
+    /// completes the neighbourhoods of the outermost kept layer.
     std::vector<Vec<D>> virtual_fluid;
+    std::vector<char> virtual_is_solid;  ///< 1 where virtual_fluid[k] is virtual solid.
+    /// rho0 sum_b' V_b' W_bb': the boundary's own, constant part of each boundary particle's density.
+    std::vector<float> rest_density_part;
+    /// Boundary particle density (kg/m^3): rest_density_part + fluid summation (dynamic boundary).
+    std::vector<float> rho;
+    /// Boundary particle pressure (Pa) from the equation of state, never negative.
+    std::vector<float> p;
     UniformGrid<D> virtual_grid; ///< Cell ranges into virtual_fluid.
     size_t size() const { return x.size(); }
 };
@@ -86,13 +95,18 @@ public:
     // --- building blocks (each is one parallel pass unless noted) ---
     /// Counting-sorts fluid particles into grid cells and reorders every attribute (serial sort).
     void sort_particles();
-    /// rho_i = sum_j m_j W_ij + sum_b rho0 V_b W_ib (self included).
+    /// rho_i = sum_j m_j W_ij + sum_b rho0 V_b W_ib (self included), for fluid particles.
     void compute_density();
-    /// p_i from the equation of state.
-    void apply_eos();
+    /// Boundary particle densities rho_b = rho0 sum_b' V_b' W_bb' + sum_j m_j W_bj (for WCSPH's walls).
+    void compute_boundary_density();
+    /// p_i from the equation of state (and p_b >= 0 for boundary particles when `boundary` is set).
+    void apply_eos(bool boundary = false);
     /// a_i = gravity + viscosity (+ boundary viscosity); fills xsph_dv when XSPH is on; then the user force.
     void compute_non_pressure_accelerations();
-    /// a_i += symmetric pressure force (Monaghan) from fluid and the boundary pressure force (Akinci 2012).
+    /// a_i += symmetric pressure force (Monaghan) from fluid and boundary particles. Boundary particles carry
+    /// their own density and pressure (compute_boundary_density, apply_eos(true)), so walls take part in the
+    /// same energy-conserving pair force as fluid (a dynamic boundary after Crespo et al. 2007, with
+    /// Akinci et al. 2012 volumes as masses rho0 V_b).
     void add_pressure_accelerations();
     /// Largest |v| (m/s) and |a| (m/s^2) over fluid particles.
     void max_speed_and_acceleration(float& vmax, float& amax) const;

@@ -27,7 +27,8 @@ public:
                           w.def.solver.blowup_density_error);
             return step_failure(w, msg);
         }
-        w.apply_eos();
+        w.compute_boundary_density();
+        w.apply_eos(true);
         w.compute_non_pressure_accelerations();
         w.add_pressure_accelerations();
         return finish_step(w, w.c.eos.speed_of_sound, dt_cap);
