@@ -39,7 +39,7 @@ describe('module', () => {
     const list = params.parameters;
     const spacing = list.find((p) => p.path === 'particle_spacing');
     assert.equal(spacing.unit, 'm');
-    assert.equal(spacing.type, 'real');
+    assert.equal(spacing.type, 'number');
     assert.equal(spacing.runtime, false);
     assert.ok(spacing.doc.length > 10);
     const solver = list.find((p) => p.path === 'solver.name');

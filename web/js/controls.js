@@ -46,9 +46,9 @@ function label(p) {
 
 function tooltip(p) {
   let range = '';
-  if (p.min !== null && p.max !== null && (p.type === 'real' || p.type === 'integer' || p.type === 'vector')) {
+  if (p.min !== null && p.max !== null && (p.type === 'number' || p.type === 'integer' || p.type === 'vector')) {
     range = ` Valid: ${p.min_exclusive ? '(' : '['}${p.min}, ${p.max}].`;
-  } else if (p.min !== null && p.max === null && (p.type === 'real' || p.type === 'integer')) {
+  } else if (p.min !== null && p.max === null && (p.type === 'number' || p.type === 'integer')) {
     range = ` Valid: ${p.min_exclusive ? '>' : '>='} ${p.min}.`;
   }
   const restart = p.runtime ? '' : ' Changing it rebuilds the particles (⟲).';

@@ -314,6 +314,7 @@ class App {
     await this.request({ cmd: 'load', name, text, overrides: list }, 'done');
     this.sceneName = name;
     this.overrides = effective;
+    this.updateStaticNumbers();
     if (this.sceneController) {
       this.guiState.scene = name;
       this.sceneController.updateDisplay();
@@ -443,7 +444,7 @@ class App {
       if (p.mode === 'force') {
         p.world = this.renderer.screenToWorld(x, y);
         p.prev = p.world.slice();
-        p.prevT = performance.now();
+        p.prevSimT = this.last ? this.last.time : 0;
         p.vel = [0, 0, 0];
         p.dirty = true;
       }
@@ -463,7 +464,9 @@ class App {
     const end = (e) => {
       if (!p.active) return;
       p.active = false;
-      if (p.mode === 'force') this.worker.postMessage({ cmd: 'pointer', active: false });
+      if (p.mode === 'force') {
+        this.worker.postMessage({ cmd: 'pointer', active: false, x: 0, y: 0, z: 0, vx: 0, vy: 0, vz: 0, radius: 0, strength: 0, drag: 0 });
+      }
       p.mode = null;
       try {
         canvas.releasePointerCapture(e.pointerId);
@@ -480,17 +483,23 @@ class App {
     }, { passive: false });
   }
 
-  /// Once per frame while dragging: the force at the pointer with its (smoothed) velocity.
+  /// Once per frame while dragging: the force at the pointer, moving with the pointer's velocity measured in
+  /// simulated time (what the liquid experiences: if the simulation runs slower than real time, a drag is
+  /// faster relative to the liquid), smoothed and capped at 5 m/s.
   sendPointer(now) {
     const p = this.drag;
     if (!p || !p.active || p.mode !== 'force') return;
-    const dt = Math.max(1e-3, (now - p.prevT) / 1000);
-    for (let k = 0; k < 3; ++k) {
-      const v = (p.world[k] - p.prev[k]) / dt;
-      p.vel[k] = 0.5 * p.vel[k] + 0.5 * Math.max(-5, Math.min(5, v));
+    const simT = this.last ? this.last.time : 0;
+    if (p.prevSimT === undefined || simT < p.prevSimT) p.prevSimT = simT;
+    const dts = simT - p.prevSimT;
+    if (dts > 0) {
+      for (let k = 0; k < 3; ++k) {
+        const v = (p.world[k] - p.prev[k]) / dts;
+        p.vel[k] = 0.5 * p.vel[k] + 0.5 * Math.max(-5, Math.min(5, v));
+      }
+      p.prev = p.world.slice();
+      p.prevSimT = simT;
     }
-    p.prev = p.world.slice();
-    p.prevT = now;
     const mode = this.pointer.mode;
     const strength = mode === 'push' ? this.pointer.strength : mode === 'pull' ? -this.pointer.strength : 0;
     this.worker.postMessage({
