@@ -42,7 +42,7 @@ for variant in $variants; do
     cp "build-wasm-$variant/bin/rivulet-$variant.worker.js" "$out.tmp/wasm/"
   fi
 done
-cp web/index.html "$out.tmp/"
+cp web/index.html web/bench.html "$out.tmp/"
 cp -r web/js web/css "$out.tmp/"
 cp web/node_modules/lil-gui/dist/lil-gui.esm.min.js "$out.tmp/vendor/lil-gui.esm.js"
 cp web/node_modules/uplot/dist/uPlot.esm.js "$out.tmp/vendor/uPlot.esm.js"
