@@ -24,5 +24,9 @@ if ! "$python" -c "import numpy, matplotlib" 2>/dev/null; then
   exit 1
 fi
 args=(--rivulet "$cli" --work "$work" --docs "$root/docs")
-if [ -x "$tests" ]; then args+=(--tests "$tests"); fi
+if [ ! -x "$tests" ]; then
+  echo "validation-report: $tests not found; build first (make build)" >&2
+  exit 1
+fi
+args+=(--tests "$tests")
 exec "$python" "$root/validation/report.py" "${args[@]}" "$@"

@@ -4,6 +4,9 @@
 
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <string>
 #include <vector>
 
 #include "test_validation_common.h"
@@ -111,12 +114,25 @@ TEST(ValidationHydrostatic, LayerAveragedPressureMatchesRhoGDepth) {
     const double skip_depth = sim.support_radius() + kSpacing;
     double worst = 0.0;
     int checked = 0;
+    // For the validation report (validation/report.py): with RIVULET_VALIDATION_OUT set, the layer table
+    // and the particles are written there.
+    const char* dump_dir = std::getenv("RIVULET_VALIDATION_OUT");
+    std::ofstream layers_csv, particles_csv;
+    if (dump_dir) {
+        layers_csv.open(std::string(dump_dir) + "/hydrostatic_layers.csv");
+        layers_csv << "# t=" << sim.time() << " H=" << H << " speed_relaxed=" << speed_relaxed
+                   << " speed_end=" << st.max_speed << "\ny,p_sph,p_ref,count,judged\n";
+        particles_csv.open(std::string(dump_dir) + "/hydrostatic_particles.csv");
+        particles_csv << "x,y,pressure\n";
+        for (size_t i = 0; i < n; ++i) particles_csv << x[2 * i] << ',' << x[2 * i + 1] << ',' << p[i] << '\n';
+    }
     for (int b = 0; b <= top; ++b) {
         if (count[b] == 0) continue;
         const double y = sum_y[b] / count[b];
         const double p_sph = sum_p[b] / count[b];
         const double p_ref = rho0 * kGravity * (H - y);
         const bool judged = H - y > skip_depth;
+        if (dump_dir) layers_csv << y << ',' << p_sph << ',' << p_ref << ',' << count[b] << ',' << judged << '\n';
         std::printf("[hydrostatic] layer y = %.4f m: p = %8.2f Pa, rho0 g (H - y) = %8.2f Pa, error %+6.2f%% of "
                     "rho0 g H%s\n",
                     y, p_sph, p_ref, 100.0 * (p_sph - p_ref) / scale, judged ? "" : " (not judged: surface)");

@@ -32,8 +32,11 @@ ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 G = 9.81
 RHO0 = 1000.0
 A = 0.146  # Martin & Moyce column width used by the scenes (m)
+TIMES = {}  # extra wall times for the page
 
 # Each case: a scene (shipped or validation/scenes) and the overrides that make it the ctest case.
+# The hydrostatic tank is not run through the CLI: it needs the test's relaxation phase (a drag through the
+# user-force hook, see tests/test_validation_hydrostatic.cpp), so the report plots what that test dumps.
 CASES = {
     "dam_break_2d": {
         "scene": "scenes/dam_break_2d.json",
@@ -44,15 +47,6 @@ CASES = {
         "what": "Martin & Moyce (1952) column, a = 0.146 m, 2a high, tank 4a x 0.4 m; spacing a/40 = 3.65 mm "
                 "(3200 particles); Tait EoS c0 = 30 m/s; artificial viscosity alpha = 0.02; free-slip walls",
     },
-    "hydrostatic_2d": {
-        "scene": "scenes/hydrostatic_2d.json",
-        "set": ["particle_spacing=0.005", "fluid.eos.speed_of_sound=20", "fluid.viscosity.model=artificial",
-                "fluid.viscosity.alpha=0.1"],
-        "until": 2.0, "every": 0.05, "format": "csv",
-        "spacing": 0.005,
-        "what": "0.2 m of water in a 0.2 m x 0.3 m tank; spacing 5 mm (1600 particles); Tait EoS c0 = 20 m/s; "
-                "artificial viscosity alpha = 0.1; settled for 2 s",
-    },
     "slosh_2d": {
         "scene": "validation/scenes/closed_tank_slosh_2d.json",
         "set": [],
@@ -62,6 +56,10 @@ CASES = {
                 "artificial viscosity alpha = 0.02; 3 s (about seven crossings of the box)",
     },
 }
+
+
+HYDROSTATIC_WHAT = ("0.2 m of water in a 0.2 m x 0.3 m tank; spacing 5 mm (1600 particles); Tait EoS c0 = 20 m/s; "
+                    "artificial viscosity alpha = 0.1; relaxed 1 s with a drag a = -v / 0.01 s, then 0.5 s free")
 
 
 def run_case(rivulet, work, name, case, threads):
@@ -188,40 +186,39 @@ def dam_break(run_dir, case, images, mm_path):
     return {"shift": dT, "worst": worst, "rows": rows, "stats": stats}
 
 
-def hydrostatic(run_dir, case, images):
-    spacing = case["spacing"]
-    frames = ro.frame_paths(run_dir)
-    f = ro.read_frame(frames[-1])
-    stats = ro.read_stats(run_dir)
-    y, p = f["y"], f["pressure"]
-    ly, lp, cnt = ro.layer_profile(y, p, spacing, 0.3)
-    columns = int(round(0.2 / spacing))
-    top = np.nonzero(cnt >= columns // 2)[0].max()
-    H = ly[top] + 0.5 * spacing
-    support = 2.0 * spacing
-    judged = (H - ly) > support + spacing
-    ref = RHO0 * G * (H - ly)
+def hydrostatic(dump_dir, images):
+    """Plots the layer table the hydrostatic ctest case wrote (RIVULET_VALIDATION_OUT)."""
+    path = os.path.join(dump_dir, "hydrostatic_layers.csv")
+    with open(path) as f:
+        meta = dict(kv.split("=") for kv in f.readline().lstrip("# ").split())
+    lay = ro.read_csv_columns(path)
+    part = ro.read_csv_columns(os.path.join(dump_dir, "hydrostatic_particles.csv"))
+    H = float(meta["H"])
+    ly, lp, ref = lay["y"], lay["p_sph"], lay["p_ref"]
+    judged = lay["judged"] > 0.5
     err = (lp - ref) / (RHO0 * G * H)
     worst = float(np.max(np.abs(err[judged])))
 
     fig, (ax, ax2) = plt.subplots(1, 2, figsize=(8.4, 4.4), gridspec_kw={"width_ratios": [1.4, 1]})
-    ax.scatter(p / 1000.0, y, s=2, color="0.65", label="particles")
+    ax.scatter(part["pressure"] / 1000.0, part["y"], s=2, color="0.7", label="particles", rasterized=True)
     ax.plot(lp[judged] / 1000.0, ly[judged], "o", color="#1f5fa8", ms=4, label="layer averages (judged)")
     ax.plot(lp[~judged] / 1000.0, ly[~judged], "o", mfc="none", color="#1f5fa8", ms=4,
             label="layer averages near the surface (not judged)")
     yy = np.linspace(0, H, 50)
     ax.plot(RHO0 * G * (H - yy) / 1000.0, yy, "-", color="#c0392b", lw=1.5, label=r"$\rho_0 g (H - y)$")
     ax.axhline(H, color="0.3", lw=0.8, ls="--")
-    ax.text(0.02, H + 0.002, "free surface H = %.4f m" % H, fontsize=8)
+    ax.text(0.02, H + 0.003, "free surface H = %.4f m" % H, fontsize=8)
     ax.set_xlabel("pressure (kPa)")
     ax.set_ylabel("y (m)")
-    ax.set_title("Hydrostatic tank at t = %.2f s" % stats["time"][len(frames) - 1])
+    ax.set_ylim(0, 0.23)
+    ax.set_title("Hydrostatic tank at t = %.2f s" % float(meta["t"]))
     ax.legend(loc="upper right", fontsize=7, frameon=False)
     ax2.axvspan(-2, 2, color="#2e8b57", alpha=0.12, lw=0, label="tolerance +/- 2%")
     ax2.plot(100 * err[judged], ly[judged], "o-", color="#1f5fa8", ms=3, lw=1)
     ax2.plot(100 * err[~judged], ly[~judged], "o", mfc="none", color="#1f5fa8", ms=3)
     ax2.axvline(0, color="0.3", lw=0.8)
-    ax2.set_xlim(-6, 6)
+    lim = max(6.0, 1.15 * 100 * float(np.max(np.abs(err))))
+    ax2.set_xlim(-lim, lim)
     ax2.set_ylim(ax.get_ylim())
     ax2.set_xlabel(r"layer error, % of $\rho_0 g H$")
     ax2.set_title("worst judged layer: %.2f%%" % (100 * worst))
@@ -229,8 +226,8 @@ def hydrostatic(run_dir, case, images):
     fig.tight_layout()
     fig.savefig(os.path.join(images, "hydrostatic_profile.png"))
     plt.close(fig)
-    return {"H": H, "worst": worst, "layers": int(judged.sum()), "stats": stats,
-            "max_speed": float(stats["max_speed"][-1])}
+    return {"H": H, "worst": worst, "layers": int(judged.sum()), "max_speed": float(meta["speed_end"]),
+            "speed_relaxed": float(meta["speed_relaxed"])}
 
 
 def slosh(run_dir, case, images):
@@ -256,7 +253,7 @@ def slosh(run_dir, case, images):
 
 def density_error(results, images):
     fig, ax = plt.subplots(figsize=(6.4, 3.8))
-    for name, color in (("dam_break_2d", "#1f5fa8"), ("slosh_2d", "#e67e22"), ("hydrostatic_2d", "#2e8b57")):
+    for name, color in (("dam_break_2d", "#1f5fa8"), ("slosh_2d", "#e67e22")):
         s = results[name]["stats"]
         ax.plot(s["time"], 100 * s["density_error_avg"], color=color, lw=1.5, label=name + ": average")
         ax.plot(s["time"], 100 * s["density_error_max"], color=color, lw=0.8, alpha=0.6, ls="--",
@@ -268,7 +265,7 @@ def density_error(results, images):
     ax.set_xlabel("t (s)")
     ax.set_ylabel("compression max(0, rho/rho0 - 1) (%)")
     ax.set_title("Density error (WCSPH)")
-    ax.legend(loc="lower right", fontsize=7, frameon=False, ncol=3)
+    ax.legend(loc="lower right", fontsize=7, frameon=False, ncol=2)
     fig.tight_layout()
     fig.savefig(os.path.join(images, "density_error.png"))
     plt.close(fig)
@@ -337,13 +334,18 @@ def write_markdown(path, results, tests_output):
     w("")
     w("## Hydrostatic tank")
     w("")
-    w("Case: %s. Command: `%s`." % (CASES["hydrostatic_2d"]["what"], CASES["hydrostatic_2d"]["command"]))
+    w("Case: %s. Source: the ctest case `ValidationHydrostatic.LayerAveragedPressureMatchesRhoGDepth`, run by "
+      "this script with `RIVULET_VALIDATION_OUT` set so that it writes its layer table. It is not a CLI run "
+      "because the column must first be relaxed: it starts at rest density without pressure and rings in its "
+      "acoustic modes (period 4 H / c0 = 0.04 s) that viscosity alone barely damps; the test adds a drag "
+      "a = -v / 10 ms through the user-force hook for 1 s (dynamic relaxation, which does not change the "
+      "equilibrium), then lets it run 0.5 s freely and judges the final state." % HYDROSTATIC_WHAT)
     w("")
     w("Particles are binned into horizontal layers one spacing thick and the pressure is averaged per layer (as a "
       "pressure probe averages; single WCSPH particle pressures are noisy). H is the measured free surface: the "
-      "mean height of the top layer plus half a spacing, here H = %.4f m; the largest particle speed at the end is "
-      "%.1e m/s. Layers within one support radius plus one spacing of the surface are not judged: there the "
-      "density sum lacks the neighbours above and is biased low by construction." % (hs["H"], hs["max_speed"]))
+      "mean height of the top layer plus half a spacing, here H = %.4f m; the largest particle speed is "
+      "%.1e m/s at the end of the relaxation and %.1e m/s after the free 0.5 s. Layers within one support radius plus one spacing of the surface are not judged: there the "
+      "density sum lacks the neighbours above and is biased low by construction." % (hs["H"], hs["speed_relaxed"], hs["max_speed"]))
     w("")
     w("![Hydrostatic pressure profile](images/hydrostatic_profile.png)")
     w("")
@@ -389,18 +391,21 @@ def write_markdown(path, results, tests_output):
     w("## Run times")
     w("")
     for name, case in CASES.items():
-        w("- %s: %.1f s wall time (2 threads)" % (name, case.get("wall_s", float("nan"))))
+        w("- CLI run %s: %.1f s wall time (2 threads)" % (name, case.get("wall_s", float("nan"))))
+    for name, secs in TIMES.items():
+        w("- %s: %.1f s wall time" % (name, secs))
     w("")
     with open(path, "w") as f:
         f.write("\n".join(L))
 
 
-def run_tests(binary):
-    """Runs the validation ctest cases through the test binary and keeps the result lines and numbers."""
-    if not binary or not os.path.exists(binary):
-        return []
+def run_tests(binary, dump_dir):
+    """Runs the validation ctest cases through the test binary (the hydrostatic one dumps its profile into
+    dump_dir) and keeps the result lines and numbers."""
+    os.makedirs(dump_dir, exist_ok=True)
     print("validation-report: running %s --gtest_filter=Validation*" % binary, flush=True)
-    r = subprocess.run([binary, "--gtest_filter=Validation*"], capture_output=True, text=True)
+    env = dict(os.environ, RIVULET_VALIDATION_OUT=dump_dir)
+    r = subprocess.run([binary, "--gtest_filter=Validation*"], capture_output=True, text=True, env=env)
     keep = []
     for line in r.stdout.splitlines():
         if line.startswith("[") and ("OK" in line[:12] or "FAILED" in line[:12] or "PASSED" in line[:12]
@@ -414,7 +419,8 @@ def run_tests(binary):
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--rivulet", default=os.path.join(ROOT, "build", "bin", "rivulet"), help="the CLI binary")
-    ap.add_argument("--tests", default=None, help="the rivulet_tests binary (its validation output goes into the page)")
+    ap.add_argument("--tests", default=os.path.join(ROOT, "build", "bin", "rivulet_tests"),
+                    help="the rivulet_tests binary (runs the validation tests; the hydrostatic one feeds its plot)")
     ap.add_argument("--work", default=os.path.join(ROOT, "build", "validation"), help="scratch directory for runs")
     ap.add_argument("--docs", default=os.path.join(ROOT, "docs"), help="where validation.md and images/ go")
     ap.add_argument("--threads", type=int, default=2)
@@ -433,14 +439,20 @@ def main():
                 " --until %g --every %g --format %s" % (case["until"], case["every"], case["format"])
         else:
             dirs[name] = run_case(args.rivulet, args.work, name, case, args.threads)
+    hydro_dir = os.path.join(args.work, "hydrostatic_2d")
+    if args.skip_runs:
+        tests_output = []
+    else:
+        t0 = time.time()
+        tests_output = run_tests(args.tests, hydro_dir)
+        TIMES["validation tests (rivulet_tests --gtest_filter=Validation*)"] = time.time() - t0
     mm = os.path.join(ROOT, "tests", "data", "martin_moyce_1952_front.csv")
     results = {
         "dam_break_2d": dam_break(dirs["dam_break_2d"], CASES["dam_break_2d"], images, mm),
-        "hydrostatic_2d": hydrostatic(dirs["hydrostatic_2d"], CASES["hydrostatic_2d"], images),
+        "hydrostatic_2d": hydrostatic(hydro_dir, images),
         "slosh_2d": slosh(dirs["slosh_2d"], CASES["slosh_2d"], images),
     }
     density_error(results, images)
-    tests_output = run_tests(args.tests)
     write_markdown(os.path.join(args.docs, "validation.md"), results, tests_output)
     db, hs, sl = results["dam_break_2d"], results["hydrostatic_2d"], results["slosh_2d"]
     print("validation-report: dam break worst %.1f%% (dT = %+.3f), hydrostatic worst %.2f%%, energy gain %+.3f%%"
