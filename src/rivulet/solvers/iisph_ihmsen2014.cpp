@@ -1,0 +1,193 @@
+// Implicit incompressible SPH: M. Ihmsen, J. Cornelis, B. Solenthaler, C. Horvath and M. Teschner (2014),
+// "Implicit incompressible SPH", IEEE Transactions on Visualization and Computer Graphics 20(3), 426-435.
+// Boundary terms in the boundary-aware form of Koschier, Bender, Solenthaler & Teschner (2019), "Smoothed
+// particle hydrodynamics techniques for the physics based simulation of fluids and solids", Eurographics
+// tutorial, section 3.3 (static Akinci boundary particles b with psi_b = rho0 V_b), with the core's mirrored
+// boundary pressure factor gamma = 2 (a_i -= psi_b 2 p_i / rho_i^2 grad W_ib, World::add_pressure_accelerations)
+// used consistently in the solve and in the force.
+//
+// Per step (dt chosen first from the CFL condition on particle speed, dt <= cfl h / v_max; see allowed_dt):
+//   rho_i      = sum_j m W_ij + sum_b psi_b W_ib
+//   v_i^adv    = v_i + dt a_i^np                                            (gravity + viscosity)
+//   d_ii       = -dt^2 (sum_j m / rho_i^2 grad W_ij + gamma sum_b psi_b / rho_i^2 grad W_ib)   (paper eq. 9)
+//   rho_i^adv  = rho_i + dt (sum_j m (v_i^adv - v_j^adv) . grad W_ij + sum_b psi_b v_i^adv . grad W_ib)
+//   a_ii       = sum_j m (d_ii - d_ji) . grad W_ij + sum_b psi_b d_ii . grad W_ib,
+//                d_ji = -dt^2 m / rho_i^2 grad W_ji = dt^2 m / rho_i^2 grad W_ij             (eq. 12)
+//   p_i^0      = p_i(previous step) / 2                                     (warm start, kept in cell order
+//                                                                            with World::add_attribute)
+//   relaxed Jacobi, omega = 0.5 (eq. 13), iteration l:
+//     S_i      = sum_j d_ij p_j^l = -dt^2 sum_j m p_j^l / rho_j^2 grad W_ij
+//     o_i      = sum_j m (S_i - d_jj p_j^l - (S_j - d_ji p_i^l)) . grad W_ij + sum_b psi_b S_i . grad W_ib
+//     rho_i^l  = rho_i^adv + a_ii p_i^l + o_i                               (density the pressures give)
+//     p_i^l+1  = max(0, (1 - omega) p_i^l + omega (rho0 - rho_i^adv - o_i) / a_ii)
+//   until mean_i max(0, rho_i^l / rho0 - 1) <= solver.max_density_error and l >= solver.min_iterations,
+//   or l = solver.max_iterations
+//   a_i = a_i^np + a_i^p with dt^2 a_i^p = d_ii p_i + S_i (the core's pressure force), then v += dt a,
+//   x += dt v (symplectic Euler).
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <memory>
+#include <vector>
+
+#include "solvers/neighbor_list.h"
+#include "solvers/pressure_solver.h"
+
+namespace rivulet {
+
+namespace {
+
+constexpr float kOmega = 0.5f;      // Jacobi relaxation (Ihmsen et al. 2014, section 3.3)
+constexpr float kWarmStart = 0.5f;  // p^0 = kWarmStart * p(previous step) (ibid., section 3.4)
+constexpr float kGamma = 2.0f;      // mirrored boundary pressure factor of the core's pressure force
+
+template <int D>
+class Iisph final : public PressureSolver<D> {
+public:
+    explicit Iisph(World<D>& w) : previous_pressure_(w.add_attribute(0.0f)) {}
+
+    StepResult step(World<D>& w, double dt_cap) override {
+        w.sort_particles();
+        neighbors_.build(w);  // and rho_i
+        double avg = 0.0, max = 0.0;
+        density_error(w, avg, max);
+        if (max > w.def.solver.blowup_density_error) {
+            this->report_ = SolverReport{0, 0, avg};
+            char msg[160];
+            std::snprintf(msg, sizeof msg, "density error %.3g exceeds solver.blowup_density_error = %.3g", max,
+                          w.def.solver.blowup_density_error);
+            return step_failure(w, msg);
+        }
+        w.compute_non_pressure_accelerations();
+        const double dt = std::min(allowed_dt(w, 0.0), dt_cap);
+        if (dt < w.def.solver.dt_min) return integrate_step(w, dt);  // reports the too-short step
+
+        const size_t n = w.fluid.size();
+        const size_t chunks = chunk_count(n, kGrain);
+        d_ii_.resize(n);
+        boundary_grad_.resize(n);
+        v_adv_.resize(n);
+        S_.resize(n);
+        a_ii_.resize(n);
+        b_.resize(n);
+        p_next_.resize(n);
+        err_sum_.resize(chunks);
+
+        const float fdt = static_cast<float>(dt), dt2 = fdt * fdt;
+        const float m = w.c.mass, rho0 = w.c.rest_density, inv_rho0 = 1.0f / rho0;
+        const std::vector<Vec<D>>& v = w.fluid.v;
+        std::vector<Vec<D>>& a = w.fluid.a;
+        const std::vector<float>& rho = w.fluid.rho;
+        const std::vector<float>& volume = w.boundary.volume;
+        std::vector<float>& warm = w.attribute(previous_pressure_);
+        std::vector<float>& p = w.fluid.p;
+
+        // d_ii and the advected velocity.
+        parallel_for(*w.jobs, n, kGrain, [&](size_t b, size_t e) {
+            for (size_t i = b; i < e; ++i) {
+                Vec<D> fluid_grad{}, boundary_grad{};
+                neighbors_.for_fluid(i, [&](uint32_t, const Vec<D>& g) { fluid_grad += g; });
+                neighbors_.for_boundary(i, [&](uint32_t k, const Vec<D>& g) { boundary_grad += g * volume[k]; });
+                const float inv_rho2 = 1.0f / (rho[i] * rho[i]);
+                d_ii_[i] = (fluid_grad * m + boundary_grad * (kGamma * rho0)) * (-dt2 * inv_rho2);
+                boundary_grad_[i] = boundary_grad;
+                v_adv_[i] = v[i] + a[i] * fdt;
+            }
+        });
+        // Advected density, diagonal a_ii, warm start.
+        parallel_for(*w.jobs, n, kGrain, [&](size_t b, size_t e) {
+            for (size_t i = b; i < e; ++i) {
+                const Vec<D> vi = v_adv_[i], dii = d_ii_[i];
+                const float dji_scale = dt2 * m / (rho[i] * rho[i]);
+                float div = 0.0f, aii = 0.0f;
+                neighbors_.for_fluid(i, [&](uint32_t j, const Vec<D>& g) {
+                    div += m * dot(vi - v_adv_[j], g);
+                    aii += m * dot(dii - g * dji_scale, g);
+                });
+                // Static boundary: sum_b psi_b x . grad W_ib = rho0 x . sum_b V_b grad W_ib.
+                div += rho0 * dot(vi, boundary_grad_[i]);
+                aii += rho0 * dot(dii, boundary_grad_[i]);
+                b_[i] = rho0 - (rho[i] + fdt * div);  // rho0 - rho_adv
+                a_ii_[i] = aii;
+                p[i] = kWarmStart * warm[i];
+            }
+        });
+
+        const SolverDef& s = w.def.solver;
+        int iterations = 0;
+        double reached = 0.0;
+        while (iterations < s.max_iterations) {
+            // S_i = sum_j d_ij p_j.
+            parallel_for(*w.jobs, n, kGrain, [&](size_t b, size_t e) {
+                for (size_t i = b; i < e; ++i) {
+                    Vec<D> sum{};
+                    neighbors_.for_fluid(i, [&](uint32_t j, const Vec<D>& g) { sum += g * (p[j] / (rho[j] * rho[j])); });
+                    S_[i] = sum * (-dt2 * m);
+                }
+            });
+            // Jacobi update into p_next, residual per chunk.
+            parallel_for(*w.jobs, n, kGrain, [&](size_t b, size_t e) {
+                double es = 0.0;
+                for (size_t i = b; i < e; ++i) {
+                    const Vec<D> Si = S_[i];
+                    const float pi = p[i];
+                    const float dji_scale = dt2 * m / (rho[i] * rho[i]);
+                    float o = 0.0f;
+                    neighbors_.for_fluid(i, [&](uint32_t j, const Vec<D>& g) {
+                        // S_i - d_jj p_j - (S_j - d_ji p_i), with d_ji = dji_scale g.
+                        const Vec<D> t = Si - d_ii_[j] * p[j] - S_[j] + g * (dji_scale * pi);
+                        o += m * dot(t, g);
+                    });
+                    o += rho0 * dot(Si, boundary_grad_[i]);
+                    const float aii = a_ii_[i];
+                    const float rho_l = rho0 - b_[i] + aii * pi + o;
+                    es += std::max(0.0f, rho_l * inv_rho0 - 1.0f);
+                    p_next_[i] = std::fabs(aii) > 1e-30f ? std::max(0.0f, (1.0f - kOmega) * pi + kOmega * (b_[i] - o) / aii)
+                                                         : 0.0f;
+                }
+                err_sum_[b / kGrain] = es;
+            });
+            p.swap(p_next_);
+            double total = 0.0;
+            for (size_t k = 0; k < chunks; ++k) total += err_sum_[k];
+            reached = n ? total / static_cast<double>(n) : 0.0;
+            ++iterations;
+            if (reached <= s.max_density_error && iterations >= s.min_iterations) break;
+        }
+
+        // Pressure accelerations (the core's force, from the cached gradients) and the warm start.
+        parallel_for(*w.jobs, n, kGrain, [&](size_t b, size_t e) {
+            for (size_t i = b; i < e; ++i) {
+                const float pi_term = p[i] / (rho[i] * rho[i]);
+                Vec<D> ai{};
+                neighbors_.for_fluid(i, [&](uint32_t j, const Vec<D>& g) {
+                    ai -= g * (m * (pi_term + p[j] / (rho[j] * rho[j])));
+                });
+                a[i] += ai - boundary_grad_[i] * (rho0 * kGamma * pi_term);
+                warm[i] = p[i];
+            }
+        });
+        this->report_ = SolverReport{iterations, 0, reached};
+        return integrate_step(w, dt);
+    }
+
+private:
+    size_t previous_pressure_;  // World attribute: last step's pressure (Pa), for the warm start
+    NeighborList<D> neighbors_;
+    std::vector<Vec<D>> d_ii_, v_adv_, S_, boundary_grad_;  // boundary_grad_ = sum_b V_b grad W_ib
+    std::vector<float> a_ii_, b_, p_next_;
+    std::vector<double> err_sum_;
+};
+
+template <int D>
+std::unique_ptr<PressureSolver<D>> make(World<D>& w) { return std::make_unique<Iisph<D>>(w); }
+
+}  // namespace
+
+/// Registry entry for the implicit incompressible solver.
+SolverEntry iisph_solver_entry() {
+    return {"iisph", "implicit incompressible SPH, relaxed Jacobi on the pressure Poisson equation (Ihmsen et al. 2014)",
+            &make<2>, &make<3>};
+}
+
+}  // namespace rivulet

@@ -1,0 +1,104 @@
+// Cached neighbour lists for the iterative pressure solvers (PCISPH, IISPH, ...). The grid query of
+// World::for_each_fluid_neighbor visits 3^D cells, i.e. 3.4x (2D) to 6.4x (3D) more candidates than true
+// neighbours; a solver that sweeps the neighbourhood 2 to 3 times per iteration and 5 to 50 times per step
+// gains by doing that search once per step and keeping, for every particle, its neighbours with the
+// kernel gradient at the step's start positions.
+//
+// Storage: one buffer per kGrain chunk of particles (the chunks of parallel_for), so the build is one
+// parallel pass without atomics, and buffers keep their capacity from step to step (no allocation in a
+// step once the neighbourhoods have reached their size).
+//
+//     NeighborList<D> list;
+//     list.build(world);   // also computes world.fluid.rho exactly as World::compute_density does
+//     list.for_fluid(i, [&](uint32_t j, const Vec<D>& grad) { ... });     // j != i
+//     list.for_boundary(i, [&](uint32_t b, const Vec<D>& grad) { ... });
+#pragma once
+#include <cmath>
+#include <cstdint>
+#include <vector>
+
+#include "world.h"
+
+namespace rivulet {
+
+/// A neighbour and grad_i W(x_i - x_j) at the positions the list was built from (1/m^(D+1)).
+template <int D>
+struct NeighborPair {
+    uint32_t j;    ///< Fluid or boundary index in cell order.
+    Vec<D> grad;   ///< grad_i W_ij.
+};
+
+/// Per-step fluid and boundary neighbour lists of every fluid particle (the particle itself excluded).
+template <int D>
+class NeighborList {
+public:
+    /// Rebuilds the lists from the world's current, cell-sorted positions and, in the same pass, sets
+    /// rho_i = sum_j m W_ij + sum_b rho0 V_b W_ib (self included), the same sums in the same order as
+    /// World::compute_density, so the result is identical. One parallel pass.
+    void build(World<D>& w) {
+        const size_t n = w.fluid.size();
+        const size_t chunks = chunk_count(n, kGrain);
+        if (chunks_.size() != chunks) chunks_.resize(chunks);
+        fluid_begin_.resize(n);
+        fluid_end_.resize(n);
+        boundary_begin_.resize(n);
+        boundary_end_.resize(n);
+        const Kernel<D>& W = w.c.kernel;
+        const float m = w.c.mass, rho0 = w.c.rest_density;
+        parallel_for(*w.jobs, n, kGrain, [&](size_t b, size_t e) {
+            Chunk& ch = chunks_[b / kGrain];
+            ch.fluid.clear();
+            ch.boundary.clear();
+            for (size_t i = b; i < e; ++i) {
+                const Vec<D> xi = w.fluid.x[i];
+                float fluid_sum = 0.0f, boundary_sum = 0.0f;
+                fluid_begin_[i] = static_cast<uint32_t>(ch.fluid.size());
+                w.for_each_fluid_neighbor(xi, [&](uint32_t j, const Vec<D>& xij, float r2) {
+                    const float r = std::sqrt(r2);
+                    fluid_sum += W.value(r);
+                    if (r2 > 0.0f) ch.fluid.push_back({j, W.gradient(xij, r)});
+                });
+                fluid_end_[i] = static_cast<uint32_t>(ch.fluid.size());
+                boundary_begin_[i] = static_cast<uint32_t>(ch.boundary.size());
+                w.for_each_boundary_neighbor(xi, [&](uint32_t k, const Vec<D>& xik, float r2) {
+                    const float r = std::sqrt(r2);
+                    boundary_sum += w.boundary.volume[k] * W.value(r);
+                    if (r2 > 0.0f) ch.boundary.push_back({k, W.gradient(xik, r)});
+                });
+                boundary_end_[i] = static_cast<uint32_t>(ch.boundary.size());
+                w.fluid.rho[i] = m * fluid_sum + rho0 * boundary_sum;
+            }
+        });
+    }
+
+    /// Calls f(j, grad_i W_ij) for every fluid neighbour j != i.
+    template <class F>
+    void for_fluid(size_t i, F&& f) const {
+        const NeighborPair<D>* p = chunks_[i / kGrain].fluid.data();
+        for (uint32_t k = fluid_begin_[i], e = fluid_end_[i]; k < e; ++k) f(p[k].j, p[k].grad);
+    }
+    /// Calls f(b, grad_i W_ib) for every boundary neighbour b.
+    template <class F>
+    void for_boundary(size_t i, F&& f) const {
+        const NeighborPair<D>* p = chunks_[i / kGrain].boundary.data();
+        for (uint32_t k = boundary_begin_[i], e = boundary_end_[i]; k < e; ++k) f(p[k].j, p[k].grad);
+    }
+
+    /// Bytes held.
+    size_t memory_bytes() const {
+        size_t total = (fluid_begin_.capacity() + fluid_end_.capacity() + boundary_begin_.capacity() +
+                        boundary_end_.capacity()) * sizeof(uint32_t);
+        for (const Chunk& c : chunks_)
+            total += (c.fluid.capacity() + c.boundary.capacity()) * sizeof(NeighborPair<D>);
+        return total;
+    }
+
+private:
+    struct Chunk {
+        std::vector<NeighborPair<D>> fluid, boundary;
+    };
+    std::vector<Chunk> chunks_;
+    std::vector<uint32_t> fluid_begin_, fluid_end_, boundary_begin_, boundary_end_;
+};
+
+}  // namespace rivulet
