@@ -56,7 +56,7 @@ enum HeaderSlot : int {
     kSolverIterations,      ///< Pressure iterations of the last step.
     kFailed,                ///< 1 once the run has blown up (see error()).
     kDimension,             ///< 2 or 3.
-    kFieldLow,              ///< 1st percentile of the displayed field (the page's auto range).
+    kFieldLow,              ///< 5th percentile of the displayed field (the page's auto range).
     kFieldHigh,             ///< 99th percentile of the displayed field.
     kGeneration = 20,       ///< Written by the worker: which load/rebuild the frame belongs to.
     kFrameCount = 21,       ///< Written by the worker: particles in the frame buffer (0: buffer too small).
@@ -193,7 +193,7 @@ public:
         scratch_.assign(field_.begin(), field_.end());
         float p_lo = lo, p_hi = hi;
         if (scratch_.size() > 20) {
-            const size_t k_lo = scratch_.size() / 100, k_hi = scratch_.size() - 1 - scratch_.size() / 100;
+            const size_t k_lo = scratch_.size() / 20, k_hi = scratch_.size() - 1 - scratch_.size() / 100;
             std::nth_element(scratch_.begin(), scratch_.begin() + k_lo, scratch_.end());
             p_lo = scratch_[k_lo];
             std::nth_element(scratch_.begin(), scratch_.begin() + k_hi, scratch_.end());

@@ -306,8 +306,8 @@ describe('phone-sized screen', () => {
       await waitSteps(page, 5);
       const layout = await page.evaluate(() => ({
         scrollW: document.documentElement.scrollWidth,
-        panelW: document.querySelector('#panel .lil-gui.root').getBoundingClientRect().width,
-        closed: document.querySelector('#panel .lil-gui.root').classList.contains('closed'),
+        panelW: document.querySelector('#panel .lil-gui.lil-root').getBoundingClientRect().width,
+        closed: document.querySelector('#panel .lil-gui.lil-root').classList.contains('lil-closed'),
         canvasW: document.getElementById('view').getBoundingClientRect().width,
       }));
       assert.ok(layout.scrollW <= 390, `page scrolls sideways: ${layout.scrollW}`);

@@ -542,7 +542,7 @@ class App {
     viewF.add(this.view, 'colormap', colormapNames).name('colour map').onChange(() => this.applyView() || this.writeUrl());
     this.styleController = viewF.add(this.view, 'style', ['particles', 'continuous']).name('2D style')
       .onChange(() => this.applyView() || this.writeUrl());
-    viewF.add(this.view, 'autoRange').name('auto range (1-99%)').onChange(() => this.writeUrl());
+    viewF.add(this.view, 'autoRange').name('auto range (5-99%)').onChange(() => this.writeUrl());
     this.rangeGui = [
       viewF.add(this.view, 'lo').name('range min').decimals(4).onFinishChange(() => this.fixRange()),
       viewF.add(this.view, 'hi').name('range max').decimals(4).onFinishChange(() => this.fixRange()),
