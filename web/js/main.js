@@ -71,6 +71,16 @@ class App {
     this.buildGui();
     this.bindPointer();
     window.addEventListener('resize', () => this.renderer.resize());
+    // Keyboard: space pauses and resumes, "s" takes a single step, "r" resets.
+    window.addEventListener('keydown', (e) => {
+      const tag = e.target && e.target.tagName;
+      if (tag === 'INPUT' || tag === 'SELECT' || tag === 'TEXTAREA' || e.ctrlKey || e.metaKey || e.altKey) return;
+      if (e.key === ' ') {
+        this.setLocal('run.paused', !this.run.paused);
+        e.preventDefault();
+      } else if (e.key === 's') this.step(1);
+      else if (e.key === 'r') this.reset().catch((err) => this.showError(err.message));
+    });
     requestAnimationFrame((t) => this.tick(t));
     const name = this.query.scene || defaultScene;
     try {
