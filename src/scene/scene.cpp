@@ -388,9 +388,7 @@ SimulationDef parse_scene(const std::string& json_text_in, const std::string& so
         decl->set(def, read_value(root["dimension"], *decl, def.dimension, source, "dimension"));
     }
     const std::set<std::string> groups = parameter_groups();
-    const std::vector<std::string> valid = top_level_paths();
-    std::vector<std::string> all_valid = valid;
-    read_object(root, "", def, source, groups, all_valid);
+    read_object(root, "", def, source, groups, top_level_paths());
 
     const std::vector<std::string> problems = validate_def(def);
     if (!problems.empty()) {
