@@ -16,13 +16,17 @@ bench_help="$("$rivulet" bench --help)"
 for opt in --set --steps --warmup --threads --json; do
   grep -q -- "$opt" <<<"$bench_help" || fail "rivulet bench --help does not document $opt"
 done
-"$rivulet" --version | grep -Eq '^rivulet [0-9]+\.[0-9]+\.[0-9]+' || fail "--version"
+# (outputs are captured first: with pipefail, grep -q closing the pipe early would fail the producer)
+version="$("$rivulet" --version)"
+grep -Eq '^rivulet [0-9]+\.[0-9]+\.[0-9]+' <<<"$version" || fail "--version"
 scenes="$("$rivulet" scenes)"
 for s in dam_break_2d dam_break_3d double_dam_break_2d drop_2d hydrostatic_2d pressure_wave_2d obstacle_2d; do
   grep -Eq "^$s +[A-Za-z0-9]" <<<"$scenes" || fail "rivulet scenes does not list $s with a description"
 done
-"$rivulet" params | grep -Eq '^particle_spacing +m +0.01 +\(0, 1\]' || fail "rivulet params: particle_spacing row"
-"$rivulet" params --json | /usr/bin/python3 -c '
+params="$("$rivulet" params)"
+grep -Eq '^particle_spacing +m +0.01 +\(0, 1\]' <<<"$params" || fail "rivulet params: particle_spacing row"
+params_json="$("$rivulet" params --json)"
+/usr/bin/python3 -c '
 import json, sys
 j = json.load(sys.stdin)
 paths = {p["path"] for p in j["parameters"]}
@@ -30,6 +34,6 @@ for need in ("particle_spacing", "fluid.viscosity.alpha", "solver.name", "output
     assert need in paths, need
 spacing = next(p for p in j["parameters"] if p["path"] == "particle_spacing")
 assert spacing["unit"] == "m" and spacing["min"] == 0 and spacing["min_exclusive"] and spacing["max"] == 1, spacing
-' || fail "rivulet params --json"
+' <<<"$params_json" || fail "rivulet params --json"
 "$rivulet" 2>/dev/null && fail "no subcommand must be an error"
 echo OK
