@@ -1,0 +1,407 @@
+// Divergence-free SPH: J. Bender & D. Koschier (2015), "Divergence-free smoothed particle hydrodynamics",
+// ACM SIGGRAPH/Eurographics Symposium on Computer Animation (SCA), 147-155; and J. Bender & D. Koschier
+// (2017), "Divergence-free SPH for incompressible and viscous fluids", IEEE TVCG 23(3), 1193-1206.
+//
+// The two solvers and the factor are the paper's; how they are arranged in a step differs (see below).
+// One step:
+//   1. sort particles, rho_i = sum_j m W_ij + sum_b rho0 V_b W_ib, and the factor (2017, eq. 11)
+//          alpha_i = rho_i / ( (g_f + 2 g_b) . (g_f + g_b) + sum_j |m grad W_ij|^2 ),
+//          g_f = sum_j m grad W_ij,  g_b = sum_b rho0 V_b grad W_ib,
+//      once per step (positions do not change during the solves). The 2 g_b is the boundary's share of
+//      the pressure force under pressure mirroring (below); with it alpha is the exact diagonal of the
+//      linearised density change, as in the paper's derivation.
+//   2. non-pressure accelerations a_i, dt from the CFL condition on particle speed, v* = v + dt a.
+//   3. divergence-free solver (2017, Algorithm 2) on v*:
+//          Drho_i/Dt = sum_j m (v*_i - v*_j) . grad W_ij + sum_b rho0 V_b v*_i . grad W_ib,
+//          kappa^v_i += omega (1/dt) Drho_i/Dt alpha_i, projected to kappa^v_i >= 0    (eq. 15)
+//          (0 for particles with a deficient neighbourhood, i.e. at a free surface),
+//          v*_i -= dt [ sum_j m (kappa^v_i/rho_i + kappa^v_j/rho_j) grad W_ij + 2 kappa^v_i/rho_i g_b ]
+//      until the mean residual times dt / rho0 <= solver.max_divergence_error (at least one iteration).
+//   4. constant-density solver (2017, Algorithm 3) on v*:
+//          rho*_i = rho_i + dt [ sum_j m (v*_i - v*_j) . grad W_ij + sum_b rho0 V_b v*_i . grad W_ib ],
+//          kappa_i += omega (rho*_i - rho0) / dt^2 alpha_i, projected to kappa_i >= 0   (eq. 12),
+//          v*_i -= dt [ sum_j m (kappa_i/rho_i + kappa_j/rho_j) grad W_ij + 2 kappa_i/rho_i g_b ]
+//      until the mean residual / rho0 <= solver.max_density_error (iterations between
+//      solver.min_iterations and solver.max_iterations); the reported error is mean(max(rho*/rho0 - 1, 0)).
+//   5. x += dt v*, v = v* (World::kick_drift through integrate_step).
+// Differences from the paper, each measured on the hydrostatic tank and the dam break of the tests:
+// - The paper runs the divergence solver after the position update, on velocities that do not yet contain
+//   the next step's gravity, so the steady (hydrostatic) pressure has to be rebuilt by the density solver
+//   every step. Here the divergence solver runs on v* (gravity included): its kappa^v is then the steady,
+//   dt-independent pressure and is warm-started in full; the density solver is left with the position
+//   correction (kappa ~ 1/dt^2), which must not be re-applied in full next step, and is warm-started with
+//   half its last value, as in the authors' SPlisHSPlasH. This cut the iterations of the 2D tank several-fold.
+// - Both solvers are a projected, relaxed Jacobi iteration (omega = 0.5, kappa >= 0) on the signed residual,
+//   and stop on the complementarity residual (|s| where kappa > 0, max(s, 0) where kappa = 0), so a region
+//   pushed apart by a warm start is pulled back; the paper clamps the source at s >= 0 (increments >= 0,
+//   omega = 1), which cannot undo a warm start that overshoots. omega = 1 diverged with the signed residual.
+// - The divergence solver's warm start is the Shepard-smoothed kappa^v of the last step: the smooth part of
+//   the pressure is kept, while the layer-to-layer checkerboard that the symmetric SPH gradient does not
+//   see (p_{k-1} = p_{k+1} gives no force) is removed instead of accumulating.
+// - Boundaries are Akinci et al. (2012) particles: they count in the density with rho0 V_b W_ib, in alpha and
+//   in both solvers' density change, and push with the mirrored pressure (p_b = p_i, hence the 2) plus its
+//   hydrostatic part, p_b - p_i = rho0 g . (x_b - x_i) where positive, added to a_i in step 2. Without the
+//   latter the layer next to the floor carries rho0 g dx too much pressure and near-wall particles jitter.
+// kappa and kappa^v are per-particle attributes (World::add_attribute), so they follow the re-sort. The
+// displayed pressure is p_i = rho_i (kappa_i + kappa^v_i): kappa / rho is p / rho^2 of the SPH force.
+// solver.max_divergence_error is per step (mean Drho/Dt dt / rho0); values near max_density_error / 10
+// (1e-4 for the default 0.1%) keep the density solver to a few iterations; the default 0.01 leaves the
+// divergence solver idle and the density solver near its iteration limit.
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <memory>
+#include <vector>
+
+#include "solvers/pressure_solver.h"
+
+namespace rivulet {
+
+namespace {
+
+// Per-step neighbour lists with grad_i W_ij at the step's positions (the solves sweep the neighbourhoods
+// 2 to 40 times with the positions fixed; a grid query visits 3^D cells, i.e. several times more
+// candidates than neighbours). One buffer per kGrain chunk, so the build is one parallel pass without
+// atomics and buffers keep their capacity from step to step. Also sets rho_i, with the same sums in the
+// same order as World::compute_density.
+template <int D>
+class CachedNeighbors {
+public:
+    struct Pair {
+        uint32_t j;
+        Vec<D> grad;
+    };
+    void build(World<D>& w) {
+        const size_t n = w.fluid.size();
+        chunks_.resize(chunk_count(n, kGrain));
+        fluid_.resize(2 * n);
+        boundary_.resize(2 * n);
+        const Kernel<D>& W = w.c.kernel;
+        const float m = w.c.mass, rho0 = w.c.rest_density;
+        parallel_for(*w.jobs, n, kGrain, [&](size_t b, size_t e) {
+            Chunk& ch = chunks_[b / kGrain];
+            ch.fluid.clear();
+            ch.boundary.clear();
+            for (size_t i = b; i < e; ++i) {
+                float fluid_sum = 0.0f, boundary_sum = 0.0f;
+                fluid_[2 * i] = static_cast<uint32_t>(ch.fluid.size());
+                boundary_[2 * i] = static_cast<uint32_t>(ch.boundary.size());
+                w.for_each_fluid_neighbor(w.fluid.x[i], [&](uint32_t j, const Vec<D>& xij, float r2) {
+                    const float r = std::sqrt(r2);
+                    fluid_sum += W.value(r);
+                    if (r2 > 0.0f) ch.fluid.push_back({j, W.gradient(xij, r)});
+                });
+                w.for_each_boundary_neighbor(w.fluid.x[i], [&](uint32_t k, const Vec<D>& xik, float r2) {
+                    const float r = std::sqrt(r2);
+                    boundary_sum += w.boundary.volume[k] * W.value(r);
+                    if (r2 > 0.0f) ch.boundary.push_back({k, W.gradient(xik, r)});
+                });
+                fluid_[2 * i + 1] = static_cast<uint32_t>(ch.fluid.size());
+                boundary_[2 * i + 1] = static_cast<uint32_t>(ch.boundary.size());
+                w.fluid.rho[i] = m * fluid_sum + rho0 * boundary_sum;
+            }
+        });
+    }
+    /// f(j, grad_i W_ij) for every fluid neighbour j != i.
+    template <class F>
+    void for_fluid(size_t i, F&& f) const {
+        const Chunk& ch = chunks_[i / kGrain];
+        for (uint32_t k = fluid_[2 * i], end = fluid_[2 * i + 1]; k < end; ++k) f(ch.fluid[k].j, ch.fluid[k].grad);
+    }
+    /// f(b, grad_i W_ib) for every boundary neighbour b.
+    template <class F>
+    void for_boundary(size_t i, F&& f) const {
+        const Chunk& ch = chunks_[i / kGrain];
+        for (uint32_t k = boundary_[2 * i], end = boundary_[2 * i + 1]; k < end; ++k) f(ch.boundary[k].j, ch.boundary[k].grad);
+    }
+
+private:
+    struct Chunk {
+        std::vector<Pair> fluid, boundary;
+    };
+    std::vector<Chunk> chunks_;
+    std::vector<uint32_t> fluid_, boundary_;  // [begin, end) of particle i's entries in its chunk's buffer
+};
+
+// Marks a particle whose kappa is set to zero instead of being solved for.
+constexpr float kNoSource = -3.0e38f;
+// Jacobi relaxation factor.
+constexpr float kRelaxation = 0.5f;
+
+template <int D>
+class Dfsph final : public PressureSolver<D> {
+public:
+    explicit Dfsph(World<D>& w) : kappa_(w.add_attribute(0.0f)), kappa_v_(w.add_attribute(0.0f)) {}
+
+    StepResult step(World<D>& w, double dt_cap) override {
+        const size_t n = w.fluid.size();
+        resize(n);
+        w.sort_particles();
+        neighbors_.build(w);  // also sets rho_i
+        double avg = 0.0, max = 0.0;
+        density_error(w, avg, max);
+        if (max > w.def.solver.blowup_density_error) {
+            char msg[160];
+            std::snprintf(msg, sizeof msg, "density error %.3g exceeds solver.blowup_density_error = %.3g", max,
+                          w.def.solver.blowup_density_error);
+            return step_failure(w, msg);
+        }
+        compute_factors(w);
+
+        w.compute_non_pressure_accelerations();
+        const double dt = std::min(allowed_dt(w, 0.0), dt_cap);
+        const float fdt = static_cast<float>(dt);
+        parallel_for(*w.jobs, n, kGrain, [&](size_t b, size_t e) {
+            for (size_t i = b; i < e; ++i) vs_[i] = w.fluid.v[i] + (w.fluid.a[i] + wall_hydro_[i]) * fdt;
+        });
+        const int div_iterations = divergence_solve(w, fdt);
+        double reached = 0.0;
+        const int iterations = density_solve(w, fdt, reached);
+
+        // Total pressure of the step for display and output; a = (v* - v) / dt for the integrator.
+        std::vector<float>& kappa = w.attribute(kappa_);
+        std::vector<float>& kappa_v = w.attribute(kappa_v_);
+        const float inv_dt = 1.0f / fdt;
+        parallel_for(*w.jobs, n, kGrain, [&](size_t b, size_t e) {
+            for (size_t i = b; i < e; ++i) {
+                w.fluid.p[i] = w.fluid.rho[i] * (kappa[i] + kappa_v[i]);
+                w.fluid.a[i] = (vs_[i] - w.fluid.v[i]) * inv_dt;
+            }
+        });
+        this->report_ = SolverReport{iterations, div_iterations, reached};
+        return integrate_step(w, dt);
+    }
+
+private:
+    void resize(size_t n) {
+        alpha_.resize(n);
+        dk_.resize(n);
+        gb_.resize(n);
+        wall_hydro_.resize(n);
+        neighbor_count_.resize(n);
+        vs_.resize(n);
+        partial_.resize(chunk_count(n, kGrain));
+        partial_res_.resize(chunk_count(n, kGrain));
+    }
+
+    // alpha_i and g_b,i (kept for the boundary term of the pressure impulse); also the reference scales
+    // of a particle in a full rest lattice, for the neighbour-deficiency test and the degenerate guard.
+    void compute_factors(World<D>& w) {
+        const float m = w.c.mass, rho0 = w.c.rest_density;
+        const Kernel<D>& W = w.c.kernel;
+        // Rest-lattice neighbour count (self excluded) and sum_j |m grad W|^2.
+        const int reach = static_cast<int>(std::ceil(w.c.H / w.c.spacing));
+        int full = 0;
+        float rest_sq = 0.0f;
+        for (int k = (D == 3 ? -reach : 0); k <= (D == 3 ? reach : 0); ++k)
+            for (int jj = -reach; jj <= reach; ++jj)
+                for (int ii = -reach; ii <= reach; ++ii) {
+                    if (ii == 0 && jj == 0 && k == 0) continue;
+                    const int idx[3] = {ii, jj, k};
+                    Vec<D> xij;
+                    for (int a = 0; a < D; ++a) xij[a] = static_cast<float>(idx[a]) * w.c.spacing;
+                    const float r = length(xij);
+                    if (r >= w.c.H) continue;
+                    ++full;
+                    rest_sq += length_squared(W.gradient(xij, r) * m);
+                }
+        // A particle with fewer than 3/4 of the rest-lattice neighbours (20 of 26 in 3D, 6 of 8 in 2D at
+        // support ratio 2, as in the authors' code) sits at a free surface: its velocity divergence is not
+        // corrected, otherwise the divergence solver would pull the surface inwards.
+        min_neighbors_ = static_cast<int>(std::ceil(0.75 * full));
+        const float guard = 1e-6f * rest_sq;
+        parallel_for(*w.jobs, w.fluid.size(), kGrain, [&](size_t b, size_t e) {
+            for (size_t i = b; i < e; ++i) {
+                Vec<D> gf{}, gb{};
+                float sq = 0.0f;
+                int count = 0;
+                neighbors_.for_fluid(i, [&](uint32_t, const Vec<D>& g) {
+                    const Vec<D> mg = g * m;
+                    gf += mg;
+                    sq += length_squared(mg);
+                    ++count;
+                });
+                Vec<D> hydro{};
+                const Vec<D> xi = w.fluid.x[i];
+                neighbors_.for_boundary(i, [&](uint32_t k, const Vec<D>& g) {
+                    gb += g * (rho0 * w.boundary.volume[k]);
+                    // Hydrostatic part of the wall pressure, p_b - p_i = rho0 g . (x_b - x_i) where > 0.
+                    const float dp = std::max(rho0 * dot(w.c.gravity, w.boundary.x[k] - xi), 0.0f);
+                    hydro += g * (w.boundary.volume[k] * dp);
+                    ++count;
+                });
+                const float rhoi = w.fluid.rho[i];
+                wall_hydro_[i] = hydro * (-rho0 / (rhoi * rhoi));
+                const float denom = dot(gf + gb * 2.0f, gf + gb) + sq;
+                alpha_[i] = denom > guard ? w.fluid.rho[i] / denom : 0.0f;
+                gb_[i] = gb;
+                neighbor_count_[i] = count;
+            }
+        });
+    }
+
+    // Drho_i/Dt for velocities u (fluid and boundary neighbours).
+    float density_rate(const World<D>& w, size_t i, const std::vector<Vec<D>>& u) const {
+        const float m = w.c.mass;
+        const Vec<D> ui = u[i];
+        float s = 0.0f;
+        neighbors_.for_fluid(i, [&](uint32_t j, const Vec<D>& g) { s += dot(ui - u[j], g); });
+        return m * s + dot(ui, gb_[i]);
+    }
+
+    // v_i -= dt [ sum_j m (k_i/rho_i + k_j/rho_j) grad W_ij + 2 k_i/rho_i g_b ] for the increments
+    // k_i / rho_i held in dk_.
+    void apply(World<D>& w, std::vector<Vec<D>>& u, float dt) {
+        const float m = w.c.mass;
+        parallel_for(*w.jobs, w.fluid.size(), kGrain, [&](size_t b, size_t e) {
+            for (size_t i = b; i < e; ++i) {
+                const float ki = dk_[i];
+                Vec<D> dv = gb_[i] * (2.0f * ki);
+                neighbors_.for_fluid(i, [&](uint32_t j, const Vec<D>& g) {
+                    const float sum = ki + dk_[j];
+                    if (sum != 0.0f) dv += g * (m * sum);
+                });
+                u[i] -= dv * dt;
+            }
+        });
+    }
+
+    // Sums per-chunk partials in chunk order (deterministic) and returns the mean over n particles.
+    double mean_of_partials(size_t n) const {
+        double s = 0.0;
+        for (double p : partial_) s += p;
+        return n ? s / static_cast<double>(n) : 0.0;
+    }
+
+    // One of the two solvers: relaxed Jacobi on kappa (one unknown per particle) with the projection
+    // kappa >= 0. source(i) returns the signed residual s_i in the unit of the solver's error (kg/m^3 for
+    // the density solver, kg/(m^3 s) for the divergence solver), to_kappa converts it into the kappa change
+    // that would cancel it alone (s alpha / dt^2, resp. s alpha / dt). The error is the mean of max(s, 0).
+    // kappa starts from its value of the last step (warm start) and is never negative.
+    template <class Source>
+    int solve(World<D>& w, std::vector<Vec<D>>& u, std::vector<float>& kappa, float warm, bool smooth_warm, float dt, float to_kappa_scale,
+              double tolerance, int min_iterations, int max_iterations, Source&& source, double& error) {
+        const size_t n = w.fluid.size();
+        if (smooth_warm) {
+            // Warm start with the Shepard-smoothed kappa of the last step, kappa_i <- sum_j V_j kappa_j W_ij /
+            // sum_j V_j W_ij. It keeps the smooth part (a linear hydrostatic field exactly, in a full
+            // neighbourhood) and removes the layer-to-layer checkerboard, which the pressure force of the
+            // symmetric SPH gradient cannot see (p_{k-1} = p_{k+1}) and the solver therefore never corrects.
+            const Kernel<D>& W = w.c.kernel;
+            const float m = w.c.mass;
+            parallel_for(*w.jobs, n, kGrain, [&](size_t b, size_t e) {
+                for (size_t i = b; i < e; ++i) {
+                    float num = 0.0f, den = 0.0f;
+                    w.for_each_fluid_neighbor(w.fluid.x[i], [&](uint32_t j, const Vec<D>&, float r2) {
+                        const float vw = m / w.fluid.rho[j] * W.value(std::sqrt(r2));
+                        num += vw * std::max(kappa[j], 0.0f);
+                        den += vw;
+                    });
+                    dk_[i] = den > 0.0f ? num / den : 0.0f;
+                }
+            });
+            parallel_for(*w.jobs, n, 4 * kGrain, [&](size_t b, size_t e) {
+                for (size_t i = b; i < e; ++i) {
+                    kappa[i] = warm * dk_[i];
+                    dk_[i] = kappa[i] / w.fluid.rho[i];
+                }
+            });
+        } else {
+            // Warm start: apply last step's kappa as it is.
+            parallel_for(*w.jobs, n, 4 * kGrain, [&](size_t b, size_t e) {
+                for (size_t i = b; i < e; ++i) {
+                    kappa[i] = warm * std::max(kappa[i], 0.0f);
+                    dk_[i] = kappa[i] / w.fluid.rho[i];
+                }
+            });
+        }
+        apply(w, u, dt);
+        // Stopping criterion: the mean complementarity residual (|s| where kappa > 0, max(s, 0) where
+        // kappa = 0), so that an over-pushed region (s < 0 under positive kappa) counts as well as a
+        // compressed one; `error` returns the mean compression max(s, 0) alone.
+        double residual = 0.0;
+        auto evaluate = [&]() {
+            parallel_for(*w.jobs, n, kGrain, [&](size_t b, size_t e) {
+                double sum = 0.0, res = 0.0;
+                for (size_t i = b; i < e; ++i) {
+                    const float s = source(i);
+                    const float target = s == kNoSource ? 0.0f
+                                         : std::max(kappa[i] + kRelaxation * s * alpha_[i] * to_kappa_scale, 0.0f);
+                    dk_[i] = (target - kappa[i]) / w.fluid.rho[i];
+                    kappa[i] = target;
+                    if (s != kNoSource) {
+                        sum += std::max(s, 0.0f);
+                        res += target > 0.0f ? std::abs(s) : std::max(s, 0.0f);
+                    }
+                }
+                partial_[b / kGrain] = sum;
+                partial_res_[b / kGrain] = res;
+            });
+            residual = 0.0;
+            for (double r : partial_res_) residual += r;
+            residual = n ? residual / static_cast<double>(n) : 0.0;
+            return mean_of_partials(n);
+        };
+        error = evaluate();
+        int it = 0;
+        while (it < max_iterations && (it < min_iterations || residual > tolerance)) {
+            apply(w, u, dt);
+            error = evaluate();
+            ++it;
+        }
+        // The last evaluation's kappa change was not applied: take it back.
+        parallel_for(*w.jobs, n, 4 * kGrain, [&](size_t b, size_t e) {
+            for (size_t i = b; i < e; ++i) kappa[i] -= dk_[i] * w.fluid.rho[i];
+        });
+        return it;
+    }
+
+    int divergence_solve(World<D>& w, float dt) {
+        const float rho0 = w.c.rest_density;
+        const std::vector<Vec<D>>& v = vs_;
+        double error = 0.0;
+        // Particles with a deficient neighbourhood (free surface) get no divergence pressure.
+        return solve(w, vs_, w.attribute(kappa_v_), 1.0f, true, dt, 1.0f / dt, w.def.solver.max_divergence_error * rho0 / dt,
+                     1, std::max(1, w.def.solver.max_iterations),
+                     [&](size_t i) { return neighbor_count_[i] < min_neighbors_ ? kNoSource : density_rate(w, i, v); },
+                     error);
+    }
+
+    int density_solve(World<D>& w, float dt, double& reached) {
+        const float rho0 = w.c.rest_density;
+        const int min_iterations = std::max(0, w.def.solver.min_iterations);
+        const int max_iterations = std::max(min_iterations, w.def.solver.max_iterations);
+        double error = 0.0;
+        const int it = solve(w, vs_, w.attribute(kappa_), 0.5f, false, dt, 1.0f / (dt * dt), w.def.solver.max_density_error * rho0,
+                             min_iterations, max_iterations,
+                             [&](size_t i) { return w.fluid.rho[i] + dt * density_rate(w, i, vs_) - rho0; }, error);
+        reached = error / rho0;
+        return it;
+    }
+
+    size_t kappa_, kappa_v_;            // attribute indices: accumulated kappa and kappa^v (m^2/s^2)
+    CachedNeighbors<D> neighbors_;      // neighbours and grad W at the step's positions
+    std::vector<float> alpha_;          // DFSPH factor (m^5/kg in 3D)
+    std::vector<Vec<D>> gb_;            // sum_b rho0 V_b grad W_ib
+    std::vector<Vec<D>> wall_hydro_;    // acceleration from the hydrostatic part of the wall pressure (m/s^2)
+    std::vector<int> neighbor_count_;   // fluid + boundary neighbours
+    std::vector<float> dk_;             // kappa increment / rho_i of the current iteration (m^5/(kg s^2))
+    std::vector<Vec<D>> vs_;            // predicted velocity v*
+    std::vector<double> partial_;       // per-chunk error sums
+    std::vector<double> partial_res_;   // per-chunk residual sums
+    int min_neighbors_ = 0;
+};
+
+template <int D>
+std::unique_ptr<PressureSolver<D>> make(World<D>& w) { return std::make_unique<Dfsph<D>>(w); }
+
+}  // namespace
+
+/// Registry entry for divergence-free SPH.
+SolverEntry dfsph_solver_entry() {
+    return {"dfsph",
+            "divergence-free SPH: constant-density and divergence-free solvers (Bender & Koschier 2015, 2017)",
+            &make<2>, &make<3>};
+}
+
+}  // namespace rivulet
