@@ -111,6 +111,24 @@ describe('threads build (cross-origin isolated)', () => {
     noErrors(page);
   });
 
+  it('builds the parameter controls from the core declarations', async () => {
+    const { params, solvers } = await page.evaluate(() => ({
+      params: window.rivulet.parameters().parameters,
+      solvers: window.rivulet.solvers().map((s) => s.name),
+    }));
+    const wanted = ['particle_spacing', 'gravity', 'solver.name', 'solver.cfl', 'fluid.eos.name',
+      'fluid.eos.speed_of_sound', 'fluid.viscosity.model', 'fluid.viscosity.alpha', 'fluid.kernel.name'];
+    for (const path of wanted) {
+      const decl = params.find((p) => p.path === path);
+      assert.ok(decl, `the core declares no ${path}`);
+      // Each control carries its declaration's path and doc as a tooltip.
+      const n = await page.locator(`[title^="${path}: ${decl.doc.slice(0, 20).replace(/"/g, '\\"')}"]`).count();
+      assert.ok(n >= 1, `no control for ${path}`);
+    }
+    const options = await page.locator('[title^="solver.name:"] select option').allTextContents();
+    assert.deepEqual(options.sort(), solvers.slice().sort());
+  });
+
   it('runs every registered solver', async () => {
     const solvers = await page.evaluate(() => window.rivulet.solvers().map((s) => s.name));
     assert.ok(solvers.includes('wcsph'), `solvers: ${solvers}`);
@@ -201,9 +219,12 @@ describe('threads build (cross-origin isolated)', () => {
     await page.mouse.move(box.x + sx, box.y + sy);
     await page.mouse.down();
     const steps = 12;
+    // Move in steps, each once the simulation has advanced 2.5 ms: the drag then lasts 30 ms of simulated
+    // time however fast this machine steps (the pointer's velocity is measured in simulated time).
     for (let k = 1; k <= steps; ++k) {
       await page.mouse.move(box.x + sx + ((ex - sx) * k) / steps, box.y + sy);
-      await page.waitForTimeout(40);
+      const t = await page.evaluate(() => window.rivulet.stats().time);
+      await page.waitForFunction((t0) => window.rivulet.stats().time > t0 + 0.0025, t, { timeout: 30000, polling: 20 });
     }
     const during = await page.evaluate(() => window.rivulet.particles());
     await page.mouse.up();
@@ -211,10 +232,12 @@ describe('threads build (cross-origin isolated)', () => {
     const near = meanVx(during, cx + 0.06, cy, true);
     const far = meanVx(during, cx + 0.06, cy, false);
     record('drag', { still, near, far, radius });
-    // A rightward drag at ~0.1 m/s makes the liquid under the pointer follow it (the pointer force's drag
-    // term); the liquid at rest elsewhere barely moves. Thresholds are a fraction of the pointer speed.
+    // A rightward drag of 6 cm in about 30 ms of simulated time. In a closed, nearly incompressible tank the
+    // surrounding liquid resists a local push (the node API test checks the force's size); here we ask that
+    // the liquid under the pointer moves right, clearly faster than before and than the liquid elsewhere
+    // (at rest up to settling noise of a few mm/s).
     assert.ok(near.n > 3, `only ${near.n} particles near the pointer`);
-    assert.ok(near.vx > still.vx + 0.02, `near the pointer vx ${near.vx.toFixed(4)} m/s (before ${still.vx.toFixed(4)})`);
+    assert.ok(near.vx > still.vx + 0.015, `near the pointer vx ${near.vx.toFixed(4)} m/s (before ${still.vx.toFixed(4)})`);
     assert.ok(near.vx > 3 * Math.abs(far.vx), `near vx ${near.vx.toFixed(4)} vs far vx ${far.vx.toFixed(4)}`);
     noErrors(page);
   });
@@ -246,6 +269,9 @@ describe('URL state', () => {
     assert.equal(v['solver.name'], 'wcsph');
     assert.equal(s.field, 'pressure');
     assert.equal(s.colormap, 'turbo');
+    // The controls show the restored values.
+    const spacingInput = page.locator('[title^="particle_spacing:"] input').last();
+    assert.equal(Number(await spacingInput.inputValue()), 0.01);
     // A change is written back into the URL, so the link reproduces it.
     await page.evaluate(() => window.rivulet.set('fluid.eos.speed_of_sound', 40));
     const url = new URL(await page.evaluate(() => location.href));

@@ -37,7 +37,7 @@ class App {
     this.values = {};
     this.view = { field: 'density', colormap: 'classic', style: 'particles', autoRange: true, lo: 0, hi: 1, points: 1 };
     this.run = { paused: false, stepsPerFrame: 0, speed: 1 };
-    this.pointer = { mode: 'stir', radius: 0.05, strength: 50, drag: 20, tool3d: 'orbit' };
+    this.pointer = { mode: 'stir', radius: 0.05, strength: 50, drag: 40, tool3d: 'orbit' };
     this.numbers = { fps: 0, stepsPerSecond: 0, realTimeFactor: 0 };
     this.last = null;           // latest frame header values
     this.frame = null;          // frame buffer state
@@ -235,7 +235,7 @@ class App {
         this.onHeader(h, now);
       }
       if (!this.shared) this.frame.spare = f.buffer;
-      this.sendPointer(now);
+      this.sendPointer();
       this.requestFrame();
     } else if (!this.outstanding && this.frame && (this.shared || this.frame.spare)) {
       this.requestFrame();
@@ -436,7 +436,7 @@ class App {
 
   bindPointer() {
     const canvas = $('view');
-    const p = (this.drag = { active: false, mode: null, x: 0, y: 0, world: [0, 0, 0], prev: null, prevT: 0, vel: [0, 0, 0], sent: false });
+    const p = (this.drag = { active: false, mode: null, x: 0, y: 0, world: [0, 0, 0], history: [], vel: [0, 0, 0], sent: false });
     const local = (e) => {
       const r = canvas.getBoundingClientRect();
       return [e.clientX - r.left, e.clientY - r.top];
@@ -453,8 +453,7 @@ class App {
       p.y = y;
       if (p.mode === 'force') {
         p.world = this.renderer.screenToWorld(x, y);
-        p.prev = p.world.slice();
-        p.prevSimT = this.last ? this.last.time : 0;
+        p.history = [];
         p.vel = [0, 0, 0];
         p.dirty = true;
       }
@@ -495,21 +494,18 @@ class App {
 
   /// Once per frame while dragging: the force at the pointer, moving with the pointer's velocity measured in
   /// simulated time (what the liquid experiences: if the simulation runs slower than real time, a drag is
-  /// faster relative to the liquid), smoothed and capped at 5 m/s.
-  sendPointer(now) {
+  /// faster relative to the liquid), averaged over the last 20 ms of simulated time and capped at 5 m/s.
+  sendPointer() {
     const p = this.drag;
     if (!p || !p.active || p.mode !== 'force') return;
     const simT = this.last ? this.last.time : 0;
-    if (p.prevSimT === undefined || simT < p.prevSimT) p.prevSimT = simT;
-    const dts = simT - p.prevSimT;
-    if (dts > 0) {
-      for (let k = 0; k < 3; ++k) {
-        const v = (p.world[k] - p.prev[k]) / dts;
-        p.vel[k] = 0.5 * p.vel[k] + 0.5 * Math.max(-5, Math.min(5, v));
-      }
-      p.prev = p.world.slice();
-      p.prevSimT = simT;
-    }
+    const h = p.history;
+    if (h.length && simT < h[h.length - 1][0]) h.length = 0;
+    if (!h.length || simT > h[h.length - 1][0]) h.push([simT, p.world[0], p.world[1], p.world[2]]);
+    else h[h.length - 1] = [simT, p.world[0], p.world[1], p.world[2]];
+    while (h.length > 2 && simT - h[1][0] >= 0.02) h.shift();
+    const first = h[0], dts = simT - first[0];
+    for (let k = 0; k < 3; ++k) p.vel[k] = dts > 0 ? Math.max(-5, Math.min(5, (p.world[k] - first[k + 1]) / dts)) : 0;
     const mode = this.pointer.mode;
     const strength = mode === 'push' ? this.pointer.strength : mode === 'pull' ? -this.pointer.strength : 0;
     this.worker.postMessage({
