@@ -5,6 +5,7 @@
 #include <cstring>
 
 #include "boundaries/boundary_akinci2012.h"
+#include "forces/surface_tension_akinci2013.h"
 #include "viscosity/viscosity_monaghan1992.h"
 #include "viscosity/viscosity_morris1997.h"
 #include "viscosity/xsph_monaghan1989.h"
@@ -336,6 +337,9 @@ void World<D>::compute_non_pressure_accelerations() {
             if (xsph) xsph_dv[i] = dv * c.xsph;
         }
     });
+    // Surface tension (Akinci et al. 2013), for every solver; its normals are allocated only when on.
+    if (c.surface_tension > 0.0f) add_surface_tension_akinci2013(*this, surface_normals);
+    else if (!surface_normals.empty()) std::vector<Vec<D>>().swap(surface_normals);
     if (user_force) {
         UserForceArgs args;
         args.dimension = D;

@@ -170,6 +170,7 @@ public:
     JobSystem* jobs;                ///< Parallel loops.
     UserForce user_force;           ///< Optional user-force hook.
     std::vector<Vec<D>> xsph_dv;    ///< XSPH velocity correction (allocated only when XSPH is on).
+    std::vector<Vec<D>> surface_normals; ///< Akinci et al. (2013) normals (allocated only when surface tension is on).
     double time = 0.0;              ///< Simulated time (s).
     uint64_t steps = 0;             ///< Steps taken.
     double dt = 0.0;                ///< Last step (s).
