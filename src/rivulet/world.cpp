@@ -214,27 +214,34 @@ void World<D>::compute_boundary_volumes() {
             boundary.volume[b] = 1.0f / sum;
         }
     });
-    boundary.rest_density_part.assign(boundary.size(), 0.0f);
+    // Rest fluid part of each boundary particle's density, from the virtual rest-lattice fluid.
+    boundary.rest_fluid_part.assign(boundary.size(), 0.0f);
+    boundary.gain.assign(boundary.size(), 0.0f);
+    boundary.hydrostatic_offset.assign(boundary.size(), 0.0f);
     boundary.rho.assign(boundary.size(), c.rest_density);
     boundary.p.assign(boundary.size(), 0.0f);
-    const float lattice_volume = c.mass / c.rest_density;
     parallel_for(*jobs, boundary.size(), kGrain, [&](size_t b0, size_t b1) {
+        const float H2 = c.H * c.H;
         for (size_t b = b0; b < b1; ++b) {
             const Vec<D> xb = boundary.x[b];
-            float sum = 0.0f;
-            for_each_boundary_neighbor(xb, [&](uint32_t k, const Vec<D>&, float r2) {
-                sum += boundary.volume[k] * W.value(std::sqrt(r2));
-            });
-            // The virtual solid behind the kept layers belongs to the wall too (rest-lattice volume each).
-            const float H2 = c.H * c.H;
+            float sum = 0.0f, head = 0.0f;
             boundary.virtual_grid.for_each_range(xb, [&](uint32_t v0, uint32_t v1) {
                 for (uint32_t v = v0; v < v1; ++v) {
-                    if (!boundary.virtual_is_solid[v]) continue;
-                    const float r2 = length_squared(xb - boundary.virtual_fluid[v]);
-                    if (r2 < H2) sum += lattice_volume * W.value(std::sqrt(r2));
+                    if (boundary.virtual_is_solid[v]) continue;
+                    const Vec<D> xbv = xb - boundary.virtual_fluid[v];
+                    const float r2 = length_squared(xbv);
+                    if (r2 >= H2) continue;
+                    const float w = W.value(std::sqrt(r2));
+                    sum += w;
+                    head += dot(c.gravity, xbv) * w;
                 }
             });
-            boundary.rest_density_part[b] = c.rest_density * sum;
+            boundary.rest_fluid_part[b] = c.mass * sum;
+            const float c0 = c.eos.speed_of_sound;
+            boundary.hydrostatic_offset[b] = sum > 0.0f ? std::max(0.0f, c.rest_density * head / sum) / (c0 * c0) : 0.0f;
+            boundary.gain[b] = boundary.rest_fluid_part[b] * kMaxBoundaryGain > c.rest_density
+                                   ? c.rest_density / boundary.rest_fluid_part[b]
+                                   : kMaxBoundaryGain;
         }
     });
 }
@@ -247,7 +254,8 @@ void World<D>::compute_boundary_density() {
         for (size_t b = b0; b < b1; ++b) {
             float sum = 0.0f;
             for_each_fluid_neighbor(boundary.x[b], [&](uint32_t, const Vec<D>&, float r2) { sum += W.value(std::sqrt(r2)); });
-            boundary.rho[b] = boundary.rest_density_part[b] + m * sum;
+            boundary.rho[b] = c.rest_density + boundary.gain[b] * (m * sum - boundary.rest_fluid_part[b]) +
+                              boundary.hydrostatic_offset[b];
         }
     });
 }
@@ -294,7 +302,8 @@ void World<D>::apply_eos(bool with_boundary) {
     });
     if (!with_boundary) return;
     parallel_for(*jobs, boundary.size(), 4 * kGrain, [&](size_t b0, size_t b1) {
-        for (size_t b = b0; b < b1; ++b) boundary.p[b] = std::max(0.0f, c.eos.pressure(boundary.rho[b]));
+        for (size_t b = b0; b < b1; ++b)
+            boundary.p[b] = boundary.rho[b] > c.rest_density ? std::max(0.0f, c.eos.pressure(boundary.rho[b])) : 0.0f;
     });
 }
 
@@ -367,15 +376,17 @@ void World<D>::add_pressure_accelerations() {
                 const float pj_term = fluid.p[j] / (fluid.rho[j] * fluid.rho[j]);
                 ai -= W.gradient(xij, std::sqrt(r2)) * (m * (pi_term + pj_term));
             });
-            // Boundary: the same symmetric pair force with the boundary particle's own pressure,
-            //   a_i -= sum_b rho0 V_b (p_i/rho_i^2 + p_b/rho_b^2) grad W_ib.
-            // Both terms are exact gradients of internal energies through the density sums, so walls do no net
-            // work. (Pressure mirroring, p_b = p_i, was measured to add 13% to the mechanical energy of a
+            // Boundary: the symmetric pair force with the boundary particle's own pressure,
+            //   a_i -= sum_b rho0 V_b (p_i/rho_i^2 + s_b p_b/rho_b^2) grad W_ib,
+            // where rho_b = rho0 + s_b (sum_j m W_bj - rest fluid part). Both terms are exact gradients of
+            // internal energies (the fluid's through rho_i, the wall particle's through rho_b), so walls do no
+            // net work, and since s_b scales the fluid part of rho_b to a full neighbourhood, p_b follows the
+            // adjacent fluid's pressure and the bottom layer is held at its hydrostatic pressure. (Pressure mirroring, p_b = p_i, was measured to add 13% to the mechanical energy of a
             // sloshing tank at the first wall impact; Akinci's single p_i term alone under-supports the bottom
             // layer, which then sits at twice the hydrostatic pressure.)
             for_each_boundary_neighbor(xi, [&](uint32_t k, const Vec<D>& xik, float r2) {
                 if (r2 <= 0.0f) return;
-                const float pb_term = boundary.p[k] / (boundary.rho[k] * boundary.rho[k]);
+                const float pb_term = boundary.p[k] > 0.0f ? boundary.gain[k] * boundary.p[k] / (boundary.rho[k] * boundary.rho[k]) : 0.0f;
                 ai -= W.gradient(xik, std::sqrt(r2)) * (rho0 * boundary.volume[k] * (pi_term + pb_term));
             });
             fluid.a[i] += ai;
@@ -547,7 +558,7 @@ void World<D>::compute_field(Field field, float* out) const {
 template <int D>
 size_t World<D>::memory_bytes() const {
     size_t total = bytes_of(fluid.x) + bytes_of(fluid.v) + bytes_of(fluid.a) + bytes_of(fluid.rho) + bytes_of(fluid.p) +
-                   bytes_of(fluid.id) + bytes_of(boundary.x) + bytes_of(boundary.volume) + bytes_of(boundary.virtual_fluid) + bytes_of(boundary.virtual_is_solid) + bytes_of(boundary.rest_density_part) +
+                   bytes_of(fluid.id) + bytes_of(boundary.x) + bytes_of(boundary.volume) + bytes_of(boundary.virtual_fluid) + bytes_of(boundary.virtual_is_solid) + bytes_of(boundary.rest_fluid_part) + bytes_of(boundary.gain) + bytes_of(boundary.hydrostatic_offset) +
                    bytes_of(boundary.rho) + bytes_of(boundary.p) +
                    boundary.virtual_grid.memory_bytes() + grid.memory_bytes() +
                    boundary.grid.memory_bytes() + bytes_of(xsph_dv) + bytes_of(order_) + bytes_of(keys_) +

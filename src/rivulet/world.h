@@ -35,6 +35,9 @@ struct FluidParticles {
     size_t size() const { return x.size(); }
 };
 
+/// Largest gain s_b of a boundary particle's density response (see BoundaryParticles::gain).
+constexpr float kMaxBoundaryGain = 4.0f;
+
 /// Static boundary particles (walls and obstacles), sorted into their own grid once.
 template <int D>
 struct BoundaryParticles {
@@ -48,9 +51,17 @@ struct BoundaryParticles {
     /// completes the neighbourhoods of the outermost kept layer.
     std::vector<Vec<D>> virtual_fluid;
     std::vector<char> virtual_is_solid;  ///< 1 where virtual_fluid[k] is virtual solid.
-    /// rho0 sum_b' V_b' W_bb': the boundary's own, constant part of each boundary particle's density.
-    std::vector<float> rest_density_part;
-    /// Boundary particle density (kg/m^3): rest_density_part + fluid summation (dynamic boundary).
+    /// m sum_v W_bv over the virtual rest-lattice fluid: the fluid part of rho_b when the fluid is at rest.
+    std::vector<float> rest_fluid_part;
+    /// Gain s_b = min(rho0 / rest_fluid_part, kMaxBoundaryGain): rho_b responds to the fluid's compression as
+    /// if the boundary particle were surrounded by fluid.
+    std::vector<float> gain;
+    /// Constant density offset (kg/m^3) equal to the hydrostatic pressure rise from the adjacent rest fluid
+    /// to the boundary particle, rho0 g . (x_b - x_fluid) / c0^2 (never negative): with it the wall at rest
+    /// holds the fluid at its hydrostatic pressure, as the pressure extrapolation of Adami et al. (2012)
+    /// does, while the wall force stays the gradient of an energy.
+    std::vector<float> hydrostatic_offset;
+    /// Boundary particle density (kg/m^3): rho0 + s_b (sum_j m W_bj - rest_fluid_part) + hydrostatic_offset.
     std::vector<float> rho;
     /// Boundary particle pressure (Pa) from the equation of state, never negative.
     std::vector<float> p;
@@ -104,9 +115,9 @@ public:
     /// a_i = gravity + viscosity (+ boundary viscosity); fills xsph_dv when XSPH is on; then the user force.
     void compute_non_pressure_accelerations();
     /// a_i += symmetric pressure force (Monaghan) from fluid and boundary particles. Boundary particles carry
-    /// their own density and pressure (compute_boundary_density, apply_eos(true)), so walls take part in the
-    /// same energy-conserving pair force as fluid (a dynamic boundary after Crespo et al. 2007, with
-    /// Akinci et al. 2012 volumes as masses rho0 V_b).
+    /// their own density and pressure (compute_boundary_density, apply_eos(true)), so walls take part in an
+    /// energy-conserving pair force (a dynamic boundary after Crespo et al. 2007, with Akinci et al. 2012
+    /// volumes as masses rho0 V_b, and a density that responds to the fluid's compression like fluid).
     void add_pressure_accelerations();
     /// Largest |v| (m/s) and |a| (m/s^2) over fluid particles.
     void max_speed_and_acceleration(float& vmax, float& amax) const;
