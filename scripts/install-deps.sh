@@ -3,11 +3,15 @@
 # Safe to run repeatedly: does nothing when everything is there.
 set -euo pipefail
 packages=(cmake g++ make nlohmann-json3-dev libcli11-dev libfmt-dev libgtest-dev libgmock-dev libbenchmark-dev
-          python3-vtk9 python3-matplotlib python3-numpy emscripten nodejs npm chromium)
+          python3-vtk9 python3-matplotlib python3-numpy emscripten chromium valgrind)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
 done
+# Node.js and npm: keep whatever node the machine has (e.g. a nodesource build that bundles npm);
+# install Debian's only when there is none.
+command -v node >/dev/null 2>&1 || missing+=(nodejs)
+command -v npm >/dev/null 2>&1 || missing+=(npm)
 if [ ${#missing[@]} -gt 0 ]; then
   echo "Installing missing Debian packages: ${missing[*]}"
   SUDO=""; [ "$(id -u)" -eq 0 ] || SUDO="sudo"
