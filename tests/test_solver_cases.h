@@ -1,0 +1,404 @@
+// Validation cases of issue 4 shared by the incompressible pressure solvers' tests
+// (tests/test_solver_<name>.cpp): each function runs one case for the solver named and checks it with
+// gtest assertions. Everything goes through the public API (simulation.h) and the helpers of
+// test_validation_common.h. The Martin & Moyce reader and surge-front measure are those of
+// test_validation_dam_break.cpp, which keeps them file-local; they are repeated here unchanged so that every
+// solver is judged by the same measure (moving them into test_validation_common.h would remove the copy).
+#pragma once
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "test_validation_common.h"
+
+namespace rivulet_solver_cases {
+
+using namespace rivulet_validation;
+
+/// One (T, Z) sample of the surge front.
+struct FrontPoint {
+    double T, Z;
+};
+
+/// Martin & Moyce (1952), Table 2, from tests/data/martin_moyce_1952_front.csv.
+inline std::vector<FrontPoint> read_martin_moyce() {
+    std::ifstream in(std::string(RIVULET_TEST_DATA_DIR) + "/martin_moyce_1952_front.csv");
+    std::vector<FrontPoint> table;
+    std::string line;
+    while (std::getline(in, line)) {
+        if (line.empty() || line[0] == '#' || line[0] == 'T') continue;
+        std::istringstream row(line);
+        FrontPoint pt{};
+        char comma = 0;
+        if (row >> pt.T >> comma >> pt.Z) table.push_back(pt);
+    }
+    return table;
+}
+
+/// Surge-front position (m), the same measure as tests/test_validation_dam_break.cpp: the largest x of a
+/// fluid particle with at least two others within `radius`, plus half a spacing.
+inline double surge_front(const rivulet::Simulation& sim, double radius, double spacing) {
+    const size_t n = sim.fluid_count();
+    const float* x = sim.positions();
+    std::vector<size_t> order(n);
+    for (size_t i = 0; i < n; ++i) order[i] = i;
+    std::sort(order.begin(), order.end(), [&](size_t a, size_t b) { return x[2 * a] > x[2 * b]; });
+    const double r2 = radius * radius;
+    for (size_t k = 0; k < n; ++k) {
+        const size_t i = order[k];
+        int near = 0;
+        for (size_t l = k + 1; l < n && x[2 * i] - x[2 * order[l]] < radius; ++l) {
+            const double dx = x[2 * i] - x[2 * order[l]], dy = x[2 * i + 1] - x[2 * order[l] + 1];
+            if (dx * dx + dy * dy < r2) ++near;
+        }
+        for (size_t l = k; l-- > 0 && x[2 * order[l]] - x[2 * i] < radius;) {
+            const double dx = x[2 * i] - x[2 * order[l]], dy = x[2 * i + 1] - x[2 * order[l] + 1];
+            if (dx * dx + dy * dy < r2) ++near;
+        }
+        if (near >= 2) return x[2 * i] + 0.5 * spacing;
+    }
+    return 0.0;
+}
+
+/// Linear interpolation of sampled Z(T), clamped outside the samples.
+inline double interpolate(const std::vector<FrontPoint>& s, double T) {
+    if (T <= s.front().T) return s.front().Z;
+    if (T >= s.back().T) return s.back().Z;
+    const auto it = std::lower_bound(s.begin(), s.end(), T, [](const FrontPoint& p, double t) { return p.T < t; });
+    const FrontPoint& b = *it;
+    const FrontPoint& a = *(it - 1);
+    return a.Z + (b.Z - a.Z) * (T - a.T) / (b.T - a.T);
+}
+
+/// The hydrostatic tank: 0.2 m x 0.2 m of water in a 0.2 m x 0.3 m closed box, spacing 5 mm (40 x 40 =
+/// 1600 particles), artificial viscosity alpha = 0.1 as in the core's hydrostatic test.
+inline rivulet::SimulationDef hydrostatic_def(const std::string& solver) {
+    rivulet::SimulationDef def;
+    def.description = "hydrostatic tank, solver validation";
+    def.dimension = 2;
+    def.particle_spacing = 0.005;
+    def.gravity = {0.0, -kGravity, 0.0};
+    def.domain.min = {0.0, 0.0, 0.0};
+    def.domain.max = {0.2, 0.3, 0.0};
+    rivulet::FluidBlockDef water;
+    water.min = {0.0, 0.0, 0.0};
+    water.max = {0.2, 0.2, 0.0};
+    def.fluid_blocks = {water};
+    def.fluid.viscosity.model = "artificial";
+    def.fluid.viscosity.alpha = 0.1;
+    def.solver.name = solver;
+    return def;
+}
+
+/// Hydrostatic tank: the average density error at rest stays within the tolerance the solver was given and,
+/// with check_pressure, the layer-averaged pressure follows rho0 g (H - y) within 2% of rho0 g H below the
+/// surface layers.
+/// Penetration (m) of the deepest fluid particle past a domain wall plane (0 when none is past one).
+inline double wall_penetration(const rivulet::Simulation& sim) { return std::max(0.0, -min_distance_to_walls(sim)); }
+
+/// No leak: no fluid particle centre reaches the first layer of wall particles, half a spacing behind the
+/// wall plane. The Akinci et al. (2012) wall force of the pressure-projection solvers acts through the
+/// particle's own pressure, which is zero for a splashing particle whose neighbourhood is deficient, so
+/// such particles settle into the half-spacing gap in front of the wall particles before their density
+/// (which includes the wall) reaches rho0 and the solver pushes them back; measured at most 0.2 (2D, a/40)
+/// to 0.4 (3D, a/10) spacings past the plane. A particle centre past the first wall layer is a leak.
+inline void expect_no_leak(double max_penetration, double spacing, const std::string& what) {
+    EXPECT_LT(max_penetration, 0.5 * spacing) << what << ": a fluid particle reached the wall particles ("
+                                              << max_penetration / spacing << " spacings past the wall plane)";
+}
+
+/// Hydrostatic tank, part 1: the average density error at rest stays within the tolerance the solver was
+/// given. Part 2 (pressure profile) is hydrostatic_pressure_case.
+inline void hydrostatic_case(const std::string& solver, double tolerance = 0.001, bool check_pressure = false) {
+    rivulet::SimulationDef def = hydrostatic_def(solver);
+    def.solver.max_density_error = tolerance;  // 0.1%, the default
+    const double settle = 0.6, t_end = 1.0;  // s; settled to max speed ~0.05 m/s by 0.5 s
+    rivulet::ThreadPoolJobSystem pool(2);
+    rivulet::Simulation sim(def, &pool);
+    double err_sum = 0.0, reported_max = 0.0;
+    int samples = 0, unconverged = 0;
+    size_t worst_outside = 0;
+    while (sim.time() < t_end) {
+        const rivulet::StepResult r = sim.step();
+        ASSERT_TRUE(r.ok) << r.message;
+        if (sim.time() < settle) continue;
+        const rivulet::SolverReport rep = sim.solver_report();
+        reported_max = std::max(reported_max, rep.density_error);
+        if (rep.iterations >= def.solver.max_iterations) ++unconverged;
+        err_sum += sim.stats().density_error_avg;
+        ++samples;
+        worst_outside = std::max(worst_outside, count_outside_domain(sim));
+    }
+    ASSERT_GT(samples, 50);
+    const double err_avg = err_sum / samples;
+    std::printf("[%s hydrostatic] %zu particles, %llu steps, mean dt %.2e s; at rest: measured average density "
+                "error %.4f%%, largest reported %.4f%%, %d of %d steps at the iteration limit\n",
+                solver.c_str(), sim.fluid_count(), static_cast<unsigned long long>(sim.step_count()),
+                sim.time() / sim.step_count(), 100.0 * err_avg, 100.0 * reported_max, unconverged, samples);
+    // The solver stops when its predicted average compression is within the tolerance, so the reported
+    // error is <= tolerance on every step where it did not run out of iterations (none may).
+    EXPECT_EQ(unconverged, 0) << "the solver hit solver.max_iterations in a tank at rest";
+    EXPECT_LE(reported_max, tolerance);
+    // The measured error is the summation density of the positions the step produced; it differs from the
+    // solver's first-order prediction by second-order terms (a few % of the error itself): 5% of slack.
+    EXPECT_LE(err_avg, 1.05 * tolerance) << "average density error at rest above solver.max_density_error";
+    EXPECT_EQ(worst_outside, 0u);
+    if (!check_pressure) return;
+
+    // Layer-averaged pressure, as tests/test_validation_hydrostatic.cpp: layers one spacing thick; the
+    // free surface is the highest layer at least half full, plus half a spacing.
+    const double dx = def.particle_spacing, rho0 = def.fluid.rest_density;
+    const size_t n = sim.fluid_count();
+    const float* x = sim.positions();
+    const float* p = sim.pressures();
+    const int bins = static_cast<int>(std::ceil(0.3 / dx));
+    std::vector<double> sum_y(bins, 0.0), sum_p(bins, 0.0);
+    std::vector<int> count(bins, 0);
+    for (size_t i = 0; i < n; ++i) {
+        const int b = std::min(std::max(static_cast<int>(std::floor(x[2 * i + 1] / dx)), 0), bins - 1);
+        sum_y[b] += x[2 * i + 1];
+        sum_p[b] += p[i];
+        ++count[b];
+    }
+    int top = -1;
+    for (int b = 0; b < bins; ++b)
+        if (count[b] >= 20) top = b;  // 40 columns: at least half full
+    ASSERT_GE(top, 0);
+    const double H = sum_y[top] / count[top] + 0.5 * dx;
+    // Tolerance 2% of rho0 g H (issue 4). Layers within one support radius plus one spacing of the surface
+    // are not judged: the summation density is truncated there, so the solver's pressure, which only
+    // counts compression, is zero in the top layer by construction. rho0 instead of the local density in
+    // rho g (H - y) costs at most the 0.1% compression the solver allows.
+    const double scale = rho0 * kGravity * H;
+    double worst = 0.0;
+    int judged = 0;
+    for (int b = 0; b <= top; ++b) {
+        if (count[b] == 0) continue;
+        const double y = sum_y[b] / count[b];
+        if (H - y <= sim.support_radius() + dx) continue;
+        const double p_sph = sum_p[b] / count[b], p_ref = rho0 * kGravity * (H - y);
+        std::printf("[%s hydrostatic] layer y = %.4f m: p = %8.2f Pa, rho0 g (H - y) = %8.2f Pa (%+.2f%% of rho0 g H)\n",
+                    solver.c_str(), y, p_sph, p_ref, 100.0 * (p_sph - p_ref) / scale);
+        worst = std::max(worst, std::abs(p_sph - p_ref));
+        ++judged;
+        EXPECT_LE(std::abs(p_sph - p_ref), 0.02 * scale) << "layer at y = " << y << " m: p = " << p_sph
+                                                          << " Pa, rho0 g (H - y) = " << p_ref << " Pa";
+    }
+    std::printf("[%s hydrostatic] surface H = %.4f m; worst layer pressure error %.2f%% of rho0 g H over %d layers\n",
+                solver.c_str(), H, 100.0 * worst / scale, judged);
+    EXPECT_GE(judged, 30);
+}
+
+/// 2D dam break at a / 40 (3200 particles): the surge front within 10% of Martin & Moyce (1952) for T in
+/// [0.8, 3.0] with one global time shift |dT| <= 0.2, and no leak or explosion up to t = 1 s (the surge
+/// hits the far wall at T ~ 3.3 and sloshes back).
+inline void dam_break_2d_case(const std::string& solver) {
+    const double a = 0.146;
+    rivulet::SimulationDef def = dam_break_2d(a, 40, 0.4);
+    def.fluid.viscosity.model = "artificial";
+    def.fluid.viscosity.alpha = 0.02;
+    def.solver.name = solver;
+    const double spacing = def.particle_spacing;
+    const std::vector<FrontPoint> experiment = read_martin_moyce();
+    ASSERT_GE(experiment.size(), 10u) << "could not read martin_moyce_1952_front.csv";
+
+    rivulet::ThreadPoolJobSystem pool(2);
+    rivulet::Simulation sim(def, &pool);
+    const double T_of_t = std::sqrt(2.0 * kGravity / a);
+    const double T_compare_end = 3.0 + 0.2 + 0.05;
+    std::vector<FrontPoint> front;
+    size_t worst_outside = 0;
+    double vmax = 0.0, err_max = 0.0, err_sum = 0.0, err_avg_max = 0.0, iterations = 0.0, penetration = 0.0;
+    int samples = 0;
+    const double E0 = total_energy(sim.stats());
+    double E_max = E0;
+    const std::string err = run_until(sim, 1.0, 1, [&](const rivulet::Simulation& s) {
+        const rivulet::Stats st = s.stats();
+        if (s.time() * T_of_t <= T_compare_end) front.push_back({s.time() * T_of_t, surge_front(s, 1.5 * spacing, spacing) / a});
+        worst_outside = std::max(worst_outside, count_outside_domain(s));
+        penetration = std::max(penetration, wall_penetration(s));
+        vmax = std::max(vmax, st.max_speed);
+        err_max = std::max(err_max, st.density_error_max);
+        err_sum += st.density_error_avg;
+        err_avg_max = std::max(err_avg_max, st.density_error_avg);
+        iterations += s.solver_report().iterations;
+        E_max = std::max(E_max, total_energy(st));
+        ++samples;
+    });
+    ASSERT_EQ(err, "") << "the dam break blew up";
+    ASSERT_NEAR(front.front().Z, 1.0, 1e-4);
+    // Best global shift, as the core's dam-break test (issue 2's allowance: the gate's release instant).
+    double best_shift = 0.0, best_error = 1e300;
+    for (int k = -40; k <= 40; ++k) {
+        const double dT = 0.005 * k;
+        double worst = 0.0;
+        for (const FrontPoint& e : experiment)
+            if (e.T >= 0.8 && e.T <= 3.0) worst = std::max(worst, std::abs(interpolate(front, e.T + dT) - e.Z) / e.Z);
+        if (worst < best_error - 1e-12) {
+            best_error = worst;
+            best_shift = dT;
+        }
+    }
+    const double v_fall = std::sqrt(2.0 * kGravity * 2.0 * a);
+    std::printf("[%s dam break 2D] %zu particles, %llu steps to 1 s, mean %.1f iterations/step; front: shift dT = "
+                "%+.3f, worst error %.1f%%; max speed %.2f m/s (free fall %.2f); density error mean %.3f%%, largest "
+                "average %.3f%%, largest single %.2f%%; energy max %+.3f%% of E0; deepest wall penetration %.2f spacings (%zu particles past a wall plane)\n",
+                solver.c_str(), sim.fluid_count(), static_cast<unsigned long long>(sim.step_count()), iterations / samples,
+                best_shift, 100.0 * best_error, vmax, v_fall, 100.0 * err_sum / samples, 100.0 * err_avg_max, 100.0 * err_max,
+                100.0 * (E_max - E0) / E0, penetration / spacing, worst_outside);
+    for (const FrontPoint& e : experiment)
+        if (e.T >= 0.8 && e.T <= 3.0)
+            std::printf("[%s dam break 2D] T = %.2f: Z_exp = %.2f, Z_sph = %.3f\n", solver.c_str(), e.T, e.Z,
+                        interpolate(front, e.T + best_shift));
+    // 10% (issue 4): resolution a/40 resolves the front to 2.5% of Z = 1; the rest covers the experiment's
+    // run-to-run scatter and the free-slip floor (see tests/test_validation_dam_break.cpp).
+    EXPECT_LE(best_error, 0.10) << "surge front off Martin & Moyce by more than 10% (best shift " << best_shift << ")";
+    expect_no_leak(penetration, spacing, "2D dam break");
+    // No explosion: the jet of the impact on the far wall runs up at up to ~2.9x the free-fall speed
+    // sqrt(2 g 2a) at this resolution in every solver (measured: WCSPH 6.98 m/s, PCISPH 6.22, IISPH 6.10;
+    // free fall 2.39); 3.5x is a blow-up, not physics. The closed tank cannot gain energy beyond the 1% of
+    // the energy test.
+    EXPECT_LE(vmax, 3.5 * v_fall);
+    EXPECT_LE(E_max - E0, 0.01 * E0);
+    // Incompressible: the average compression, over the run, stays within twice the tolerance, and at every
+    // instant within 10x (the impact on the far wall is a few steps where the iteration limit is reached).
+    // The largest single-particle compression (printed) is not judged: one particle hit by the jet reaches
+    // 10-20% in WCSPH as well.
+    EXPECT_LE(err_sum / samples, 2.0 * def.solver.max_density_error);
+    EXPECT_LE(err_avg_max, 10.0 * def.solver.max_density_error);
+}
+
+/// A small 3D dam break (the core's case: a / 10, 2000 particles, 0.6 s): no leak, no explosion.
+inline void dam_break_3d_case(const std::string& solver) {
+    const double a = 0.146;
+    rivulet::SimulationDef def;
+    def.description = "3D dam break, solver validation";
+    def.dimension = 3;
+    def.particle_spacing = a / 10.0;
+    def.gravity = {0.0, -kGravity, 0.0};
+    def.domain.min = {0.0, 0.0, 0.0};
+    def.domain.max = {4.0 * a, 0.35, a};
+    rivulet::FluidBlockDef column;
+    column.min = {0.0, 0.0, 0.0};
+    column.max = {a, 2.0 * a, a};
+    def.fluid_blocks = {column};
+    def.fluid.viscosity.model = "artificial";
+    def.fluid.viscosity.alpha = 0.02;
+    def.solver.name = solver;
+    rivulet::ThreadPoolJobSystem pool(2);
+    rivulet::Simulation sim(def, &pool);
+    ASSERT_EQ(sim.fluid_count(), 2000u);
+    const double E0 = total_energy(sim.stats());
+    double E_max = E0, v_max = 0.0, err_sum = 0.0, x_max = 0.0, penetration = 0.0;
+    size_t worst_outside = 0;
+    int samples = 0;
+    const std::string err = run_until(sim, 0.6, 1, [&](const rivulet::Simulation& s) {
+        const rivulet::Stats st = s.stats();
+        E_max = std::max(E_max, total_energy(st));
+        v_max = std::max(v_max, st.max_speed);
+        err_sum += st.density_error_avg;
+        ++samples;
+        worst_outside = std::max(worst_outside, count_outside_domain(s));
+        penetration = std::max(penetration, wall_penetration(s));
+        const float* x = s.positions();
+        for (size_t i = 0; i < s.fluid_count(); ++i) x_max = std::max(x_max, double(x[3 * i]));
+    });
+    ASSERT_EQ(err, "") << "the 3D dam break blew up";
+    const double v_fall = std::sqrt(2.0 * kGravity * 2.0 * a);
+    std::printf("[%s dam break 3D] %zu fluid + %zu boundary particles, %llu steps; max speed %.2f m/s; mean density "
+                "error %.3f%%; energy max %+.3f%% of E0; front x = %.3f m; deepest wall penetration %.2f spacings (%zu "
+                "particles past a wall plane)\n",
+                solver.c_str(), sim.fluid_count(), sim.boundary_count(), static_cast<unsigned long long>(sim.step_count()),
+                v_max, 100.0 * err_sum / samples, 100.0 * (E_max - E0) / E0, x_max, penetration / def.particle_spacing,
+                worst_outside);
+    expect_no_leak(penetration, def.particle_spacing, "3D dam break");
+    // The impact jet: measured 6.1 m/s for PCISPH and IISPH, 5.5 m/s for WCSPH (2.3 to 2.6x free fall);
+    // 3.5x, as in 2D, is an explosion.
+    EXPECT_LE(v_max, 3.5 * v_fall);
+    EXPECT_LE(E_max - E0, 0.01 * E0);
+    EXPECT_LE(err_sum / samples, 2.0 * def.solver.max_density_error);  // as in 2D
+    EXPECT_GT(x_max, 3.5 * a);  // the surge really crossed the tank
+}
+
+/// The core's closed-tank slosh (0.1 m x 0.15 m column in a closed 0.3 m x 0.2 m box, 600 particles,
+/// viscosity on, 3 s): mechanical energy never rises by more than 1% of E0.
+inline void energy_case(const std::string& solver) {
+    rivulet::SimulationDef def;
+    def.description = "closed-tank slosh, solver validation";
+    def.dimension = 2;
+    def.particle_spacing = 0.005;
+    def.gravity = {0.0, -kGravity, 0.0};
+    def.domain.min = {0.0, 0.0, 0.0};
+    def.domain.max = {0.3, 0.2, 0.0};
+    rivulet::FluidBlockDef column;
+    column.min = {0.0, 0.0, 0.0};
+    column.max = {0.1, 0.15, 0.0};
+    def.fluid_blocks = {column};
+    def.fluid.viscosity.model = "artificial";
+    def.fluid.viscosity.alpha = 0.02;
+    def.solver.name = solver;
+    rivulet::ThreadPoolJobSystem pool(2);
+    rivulet::Simulation sim(def, &pool);
+    const double E0 = total_energy(sim.stats());
+    double E_max = E0, t_at_max = 0.0, penetration = 0.0;
+    const std::string err = run_until(sim, 3.0, 1, [&](const rivulet::Simulation& s) {
+        const double E = total_energy(s.stats());
+        if (E > E_max) {
+            E_max = E;
+            t_at_max = s.time();
+        }
+        penetration = std::max(penetration, wall_penetration(s));
+    });
+    ASSERT_EQ(err, "") << "the closed tank blew up";
+    const double E_end = total_energy(sim.stats());
+    std::printf("[%s energy] %llu steps; max %+.3f%% of E0 at t = %.3f s, end %+.2f%%\n", solver.c_str(),
+                static_cast<unsigned long long>(sim.step_count()), 100.0 * (E_max - E0) / E0, t_at_max,
+                100.0 * (E_end - E0) / E0);
+    // 1% of E0 (issue 4) is 1.5% of the energy the collapse releases (see test_validation_energy.cpp); an
+    // incompressible solver stores no elastic energy, so any gain is numerical.
+    EXPECT_LE(E_max - E0, 0.01 * E0) << "the closed tank gained energy at t = " << t_at_max << " s";
+    EXPECT_LT(E_end, 0.9 * E0) << "no dissipation: did the column collapse?";
+    expect_no_leak(penetration, def.particle_spacing, "closed tank");
+}
+
+/// Convergence: from the same state (the 2D dam break at t = 0.12 s, the surge running along the floor),
+/// one step with an increasing iteration limit reaches a lower density error until the tolerance is met.
+inline void convergence_case(const std::string& solver) {
+    const double a = 0.146;
+    rivulet::SimulationDef def = dam_break_2d(a, 40, 0.4);
+    def.solver.name = solver;
+    const double tolerance = def.solver.max_density_error;
+    const int limits[] = {1, 3, 9, 27, 81};
+    std::vector<double> reached;
+    std::vector<int> used;
+    rivulet::ThreadPoolJobSystem pool(2);
+    for (int limit : limits) {
+        rivulet::Simulation sim(def, &pool);  // deterministic: every run reaches the same state
+        ASSERT_EQ(run_until(sim, 0.12, 1000), "");
+        rivulet::SimulationDef d = sim.def();
+        d.solver.min_iterations = 1;
+        d.solver.max_iterations = limit;
+        sim.update(d);
+        ASSERT_TRUE(sim.step().ok);
+        reached.push_back(sim.solver_report().density_error);
+        used.push_back(sim.solver_report().iterations);
+        std::printf("[%s convergence] max_iterations %3d: %3d used, density error %.4f%%\n", solver.c_str(), limit,
+                    used.back(), 100.0 * reached.back());
+    }
+    // One iteration must not suffice (else the test could not fail), the error must fall strictly while
+    // the limit binds, and the largest limit must reach the tolerance.
+    EXPECT_GT(reached.front(), tolerance);
+    for (size_t k = 1; k < reached.size(); ++k) {
+        if (used[k - 1] < limits[k - 1]) break;  // the previous run had converged: nothing left to lower
+        EXPECT_LT(reached[k], reached[k - 1]) << "raising max_iterations to " << limits[k] << " did not lower the error";
+    }
+    EXPECT_LE(reached.back(), tolerance);
+}
+
+}  // namespace rivulet_solver_cases
