@@ -382,6 +382,19 @@ def write_markdown(path, results, tests_output):
     w("- `ValidationDamBreak3D.NoLeakNoExplosion`: the 3D column (a/10, 2000 particles) runs 0.6 s across the tank "
       "and up the far wall: no particle outside the box, speed below twice the free-fall speed, average density "
       "error below 3%, no energy gain over 1%.")
+    results_rows = []
+    for line in tests_output:
+        for tag, verdict_text in (("[       OK ]", "pass"), ("[  FAILED  ]", "**FAIL**")):
+            if line.startswith(tag) and "(" in line:
+                results_rows.append((line[len(tag):].split("(")[0].strip(), verdict_text))
+    if results_rows:
+        w("")
+        w("Results of the ctest validation cases in this run:")
+        w("")
+        w("| Test | Result |")
+        w("|---|---|")
+        for name, v in results_rows:
+            w("| `%s` | %s |" % (name, v))
     if tests_output:
         w("")
         w("Output of the validation tests from this run (`rivulet_tests --gtest_filter='Validation*'`):")
@@ -393,7 +406,10 @@ def write_markdown(path, results, tests_output):
     w("## Run times")
     w("")
     for name, case in CASES.items():
-        w("- CLI run %s: %.1f s wall time (2 threads)" % (name, case.get("wall_s", float("nan"))))
+        if "wall_s" in case:
+            w("- CLI run %s: %.1f s wall time (2 threads)" % (name, case["wall_s"]))
+        else:
+            w("- CLI run %s: not timed (report regenerated with --skip-runs)" % name)
     for name, secs in TIMES.items():
         w("- %s: %.1f s wall time" % (name, secs))
     w("")
@@ -408,8 +424,15 @@ def run_tests(binary, dump_dir):
     print("validation-report: running %s --gtest_filter=Validation*" % binary, flush=True)
     env = dict(os.environ, RIVULET_VALIDATION_OUT=dump_dir)
     r = subprocess.run([binary, "--gtest_filter=Validation*"], capture_output=True, text=True, env=env)
+    with open(os.path.join(os.path.dirname(dump_dir), "validation_tests.log"), "w") as f:
+        f.write(r.stdout)
+    return filter_test_output(r.stdout)
+
+
+def filter_test_output(stdout):
+    """The result lines and the printed numbers of the validation tests."""
     keep = []
-    for line in r.stdout.splitlines():
+    for line in stdout.splitlines():
         if line.startswith("[") and ("OK" in line[:12] or "FAILED" in line[:12] or "PASSED" in line[:12]
                                      or line.startswith("[hydrostatic] worst") or line.startswith("[dam break] ")
                                      or line.startswith("[energy]") or line.startswith("[momentum]")
@@ -443,7 +466,8 @@ def main():
             dirs[name] = run_case(args.rivulet, args.work, name, case, args.threads)
     hydro_dir = os.path.join(args.work, "hydrostatic_2d")
     if args.skip_runs:
-        tests_output = []
+        log = os.path.join(args.work, "validation_tests.log")
+        tests_output = filter_test_output(open(log).read()) if os.path.exists(log) else []
     else:
         t0 = time.time()
         tests_output = run_tests(args.tests, hydro_dir)
