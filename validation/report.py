@@ -214,7 +214,7 @@ def hydrostatic(dump_dir, images):
     ax.set_ylabel("y (m)")
     ax.set_ylim(0, 0.23)
     ax.set_title("Hydrostatic tank at t = %.2f s" % float(meta["t"]))
-    ax.legend(loc="lower left", fontsize=7, frameon=True, framealpha=0.9, edgecolor="none")
+    ax.legend(loc="center right", fontsize=7, frameon=True, framealpha=0.9, edgecolor="none")
     ax2.axvspan(-2, 2, color="#2e8b57", alpha=0.12, lw=0, label="tolerance +/- 2%")
     ax2.plot(100 * err[judged], ly[judged], "o-", color="#1f5fa8", ms=3, lw=1)
     ax2.plot(100 * err[~judged], ly[~judged], "o", mfc="none", color="#1f5fa8", ms=3)
