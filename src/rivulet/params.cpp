@@ -258,7 +258,7 @@ std::vector<ParamDecl> make_simulation_parameters() {
                         "Iterative solvers: target average density error, as a fraction of rest density.", true,
                         [](auto& d) -> auto& { return d.solver.max_density_error; }));
     p.push_back(real<D>("solver.max_divergence_error", "1", 0, 10, true,
-                        "DFSPH divergence solver target (fraction per second, times dt).", true,
+                        "DFSPH divergence-free solver target: mean density change rate times dt, as a fraction of rest density, per step.", true,
                         [](auto& d) -> auto& { return d.solver.max_divergence_error; }));
     p.push_back(integer<D>("solver.min_iterations", "", 0, 10000, "Iterative solvers: fewest iterations per step.",
                            true, [](auto& d) -> auto& { return d.solver.min_iterations; }));

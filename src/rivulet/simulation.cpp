@@ -70,7 +70,11 @@ public:
     void update(const SimulationDef& def) override {
         const std::string old_solver = world_.def.solver.name;
         world_.configure(def);
-        if (def.solver.name != old_solver) solver_ = make_solver<D>(*find_solver(def.solver.name), world_);
+        if (def.solver.name != old_solver) {
+            solver_.reset();
+            world_.clear_attributes();
+            solver_ = make_solver<D>(*find_solver(def.solver.name), world_);
+        }
     }
     const SimulationDef& def() const override { return world_.def; }
     void set_user_force(UserForce f) override { world_.user_force = std::move(f); }

@@ -564,6 +564,7 @@ size_t World<D>::memory_bytes() const {
                    boundary.grid.memory_bytes() + bytes_of(xsph_dv) + bytes_of(order_) + bytes_of(keys_) +
                    bytes_of(scratch_vec_) + bytes_of(scratch_float_) + bytes_of(scratch_id_);
     for (const auto& attr : extra_) total += bytes_of(attr);
+    total += bytes_of(surface_normals);
     return total;
 }
 

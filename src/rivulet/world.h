@@ -137,6 +137,8 @@ public:
     size_t add_attribute(float initial = 0.0f);
     /// A registered attribute.
     std::vector<float>& attribute(size_t index) { return extra_[index]; }
+    /// Drops every registered attribute (before a new solver registers its own).
+    void clear_attributes() { extra_.clear(); }
 
     /// Calls f(j, xij, r2) for every fluid neighbour j of position xi (i itself included when xi is a
     /// particle), with xij = xi - x_j and r2 = |xij|^2 < H^2.
