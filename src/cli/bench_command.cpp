@@ -1,4 +1,5 @@
 // `rivulet bench`: time N steps of a scene after a warm-up (no output files).
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 
@@ -29,9 +30,17 @@ int bench_command(const BenchArgs& args) {
         std::fprintf(stderr, "rivulet: %s: %s\n", path.c_str(), e.what());
         return kExitBadInput;
     }
+    // Per-step solver figures of the timed steps (iterations, dt), averaged for the report.
+    long long iterations = 0, divergence_iterations = 0;
+    bool timing = false;
     auto run_steps = [&](int n) {
         for (int i = 0; i < n; ++i) {
             const StepResult r = sim->step();
+            if (timing) {
+                const SolverReport rep = sim->solver_report();
+                iterations += rep.iterations;
+                divergence_iterations += rep.divergence_iterations;
+            }
             if (!r.ok) {
                 std::fprintf(stderr, "rivulet: the simulation blew up during the benchmark: %s\n", r.message.c_str());
                 return false;
@@ -40,6 +49,8 @@ int bench_command(const BenchArgs& args) {
         return true;
     };
     if (!run_steps(args.warmup)) return kExitBlowUp;
+    const double t_start = sim->time();
+    timing = true;
     const auto t0 = std::chrono::steady_clock::now();
     if (!run_steps(args.steps)) return kExitBlowUp;
     const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -59,6 +70,13 @@ int bench_command(const BenchArgs& args) {
     std::printf("wall time        %.4f s\n", wall);
     std::printf("particle-steps/s %.4g\n", rate);
     std::printf("ns/particle-step %.2f\n", ns);
+    const double dt_avg = args.steps > 0 ? (sim->time() - t_start) / args.steps : 0.0;
+    const double it_avg = args.steps > 0 ? static_cast<double>(iterations) / args.steps : 0.0;
+    const double div_avg = args.steps > 0 ? static_cast<double>(divergence_iterations) / args.steps : 0.0;
+    std::printf("ms/step          %.3f (mean dt %.3g ms, %.3g s wall per simulated s)\n", 1e3 * wall / std::max(1, args.steps),
+                1e3 * dt_avg, dt_avg > 0 ? wall / (dt_avg * args.steps) : 0.0);
+    if (iterations > 0 || divergence_iterations > 0)
+        std::printf("iterations/step  %.2f pressure, %.2f divergence\n", it_avg, div_avg);
     std::printf("density error    %.3g%% average at the end\n", 100.0 * stats.density_error_avg);
     std::printf("memory           %.1f MiB\n", static_cast<double>(sim->memory_bytes()) / (1024.0 * 1024.0));
     if (args.json) {
@@ -76,6 +94,10 @@ int bench_command(const BenchArgs& args) {
         j["threads"] = jobs->thread_count();
         j["dimension"] = def.dimension;
         j["memory_bytes"] = sim->memory_bytes();
+        j["ms_per_step"] = 1e3 * wall / std::max(1, args.steps);
+        j["dt_avg"] = dt_avg;
+        j["pressure_iterations_avg"] = it_avg;
+        j["divergence_iterations_avg"] = div_avg;
         std::printf("%s\n", j.dump().c_str());
     }
     return kExitOk;

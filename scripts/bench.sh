@@ -1,0 +1,99 @@
+#!/usr/bin/env bash
+# Speed benchmarks of issue 5 (`make bench` builds first, then calls this). Runs `rivulet bench` over
+#   - the scaling series: 3D dam break, 2 threads, ~10k to ~1M fluid particles (SCALING_MAX caps it),
+#   - the thread series: 1 vs 2 threads at ~10k/40k/160k, 3D and 2D dam break (WCSPH),
+#   - DFSPH on the ~7k-particle 3D dam break against the SPlisHSPlasH figures quoted in issue 5,
+# each configuration REPEATS times (medians are reported), then one callgrind instruction count of a
+# small fixed scene, and rewrites the generated tables of docs/benchmarks.md and
+# docs/images/ns_per_particle_step.png with bench/bench_report.py (machine from lscpu, date, commit).
+#
+#   BUILD=build-perf bash scripts/bench.sh            # build dir holding bin/rivulet
+#   REPEATS=5 SCALING_MAX=400000 bash scripts/bench.sh
+#   SKIP_CALLGRIND=1 bash scripts/bench.sh            # wall times only
+#   RESULTS=/tmp/r.jsonl REPORT_ONLY=1 bash scripts/bench.sh   # rewrite the docs from earlier results
+set -euo pipefail
+root="$(cd "$(dirname "$0")/.." && pwd)"
+build="${BUILD:-build}"
+case "$build" in /*) ;; *) build="$root/$build" ;; esac
+cli="$build/bin/rivulet"
+work="${BENCH_WORK:-$build/bench}"
+results="${RESULTS:-$work/results.jsonl}"
+repeats="${REPEATS:-3}"
+scaling_max="${SCALING_MAX:-1000000}"
+python=/usr/bin/python3   # Debian's numpy and matplotlib import under the system interpreter only
+
+if [ ! -x "$cli" ]; then
+  echo "bench: $cli not found; build first (make build)" >&2
+  exit 1
+fi
+if ! "$python" -c "import numpy, matplotlib" 2>/dev/null; then
+  echo "bench: $python lacks numpy or matplotlib (Debian packages python3-numpy python3-matplotlib)" >&2
+  exit 1
+fi
+mkdir -p "$work"
+
+# Spacing (m) for a target fluid particle count: the dam-break column is 0.146 x 0.292 (x 0.146) m.
+spacing() {  # dimension count
+  "$python" -c "import sys; d=int(sys.argv[1]); n=float(sys.argv[2]); v=0.146*0.292*(0.146 if d==3 else 1.0); print('%.6g' % ((v/n)**(1.0/d)))" "$1" "$2"
+}
+# Timed steps for a count: about 2M particle-steps per run, at least 3 steps (at most 300).
+steps_for() {
+  "$python" -c "import sys; n=float(sys.argv[1]); print(max(3, min(300, int(2e6/n))))" "$1"
+}
+
+# run SERIES LABEL SCENE THREADS STEPS WARMUP [--set k=v ...]: REPEATS runs, one JSON line each.
+run() {
+  local series="$1" label="$2" scene="$3" threads="$4" steps="$5" warmup="$6"
+  shift 6
+  local r
+  for ((r = 1; r <= repeats; r++)); do
+    local line
+    if ! line="$("$cli" bench "$scene" "$@" --steps "$steps" --warmup "$warmup" --threads "$threads" --json | tail -n 1)"; then
+      echo "bench: $series $label (threads $threads) failed" >&2
+      continue
+    fi
+    "$python" -c "import json,sys; d=json.loads(sys.argv[1]); d.update(series=sys.argv[2], label=sys.argv[3], repeat=int(sys.argv[4]), args=sys.argv[5]); print(json.dumps(d))" \
+      "$line" "$series" "$label" "$r" "$*" >> "$results"
+    echo "bench: $series $label threads=$threads run $r: $("$python" -c "import json,sys; d=json.loads(sys.argv[1]); print('%d particles, %.1f ns/particle-step' % (d['particles'], d['ns_per_particle_step']))" "$line")"
+  done
+}
+
+if [ -z "${REPORT_ONLY:-}" ]; then
+  : > "$results"
+  # Thread series, 3D and 2D WCSPH dam break at ~10k, 40k, 160k.
+  for n in 10000 40000 160000; do
+    s3="$(spacing 3 $n)"; s2="$(spacing 2 $n)"; st="$(steps_for $n)"
+    for t in 1 2; do
+      run threads3d "$n" dam_break_3d "$t" "$st" 2 --set "particle_spacing=$s3"
+      run threads2d "$n" dam_break_2d "$t" "$st" 2 --set "particle_spacing=$s2"
+    done
+  done
+  # Scaling series beyond 160k (3D, 2 threads); the points up to 160k come from the thread series.
+  for n in 400000 1000000; do
+    if [ "$n" -gt "$scaling_max" ]; then continue; fi
+    run threads3d "$n" dam_break_3d 2 "$(steps_for $n)" 1 --set "particle_spacing=$(spacing 3 $n)"
+  done
+  # DFSPH against SPlisHSPlasH (issue 5): ~7k particles, support 2 spacings, 0.05% density error.
+  for t in 1 2; do
+    run dfsph 7000 dam_break_3d "$t" 30 5 --set particle_spacing=0.0097 --set solver.name=dfsph \
+        --set solver.max_density_error=0.0005
+  done
+  # Instruction count (repeatable on a noisy machine): only the steps are counted.
+  if [ -z "${SKIP_CALLGRIND:-}" ] && command -v valgrind >/dev/null; then
+    for solver in wcsph dfsph; do
+      out="$work/callgrind.$solver.out"
+      valgrind --tool=callgrind --callgrind-out-file="$out" --collect-atstart=no \
+        --toggle-collect='rivulet::Simulation::step()' \
+        "$cli" bench dam_break_3d --set particle_spacing=0.0097 --set "solver.name=$solver" \
+        --set solver.max_density_error=0.0005 --steps 5 --warmup 1 --threads 1 --json \
+        > "$work/callgrind.$solver.log" 2>&1
+      ir="$(grep -E '^summary:|^totals:' "$out" | head -n 1 | awk '{print $2}')"
+      json="$(grep -E '^\{' "$work/callgrind.$solver.log" | tail -n 1)"
+      "$python" -c "import json,sys; d=json.loads(sys.argv[1]); d.update(series='callgrind', label=sys.argv[3], instructions=int(sys.argv[2]), counted_steps=d['steps']+d['warmup']); print(json.dumps(d))" \
+        "$json" "$ir" "$solver" >> "$results"
+      echo "bench: callgrind $solver: $ir instructions in $(( 5 + 1 )) steps"
+    done
+  fi
+fi
+
+exec "$python" "$root/bench/bench_report.py" --results "$results" --docs "$root/docs" --root "$root"
