@@ -39,6 +39,43 @@ inline size_t count_outside_domain(const rivulet::Simulation& sim) {
     return outside;
 }
 
+/// Number of fluid particles that have leaked into or through a wall: centre more than half a spacing
+/// beyond a wall face, i.e. past the centre plane of the first layer of wall particles (which sit half a
+/// spacing behind the face). In violent impacts a splash particle can touch the face itself, overlapping
+/// the wall by less than its own radius; that is contact, not a leak.
+inline size_t count_leaked_through_walls(const rivulet::Simulation& sim) {
+    const int D = sim.dimension();
+    const rivulet::BoxDef& box = sim.def().domain;
+    const double half = 0.5 * sim.def().particle_spacing;
+    const float* x = sim.positions();
+    size_t leaked = 0;
+    for (size_t i = 0; i < sim.fluid_count(); ++i) {
+        bool out = false;
+        for (int k = 0; k < D; ++k) {
+            const double v = x[i * D + k];
+            if (!(v >= box.min[k] - half && v <= box.max[k] + half)) out = true;  // also catches NaN
+        }
+        if (out) ++leaked;
+    }
+    return leaked;
+}
+
+/// The q-quantile (0..1) of the fluid particles' speeds (m/s).
+inline double speed_quantile(const rivulet::Simulation& sim, double q) {
+    const int D = sim.dimension();
+    const float* v = sim.velocities();
+    std::vector<double> s(sim.fluid_count());
+    for (size_t i = 0; i < s.size(); ++i) {
+        double v2 = 0.0;
+        for (int k = 0; k < D; ++k) v2 += double(v[i * D + k]) * v[i * D + k];
+        s[i] = std::sqrt(v2);
+    }
+    if (s.empty()) return 0.0;
+    const size_t k = std::min(s.size() - 1, static_cast<size_t>(q * static_cast<double>(s.size())));
+    std::nth_element(s.begin(), s.begin() + static_cast<std::ptrdiff_t>(k), s.end());
+    return s[k];
+}
+
 /// Smallest distance (m) from a fluid particle to a domain wall plane.
 inline double min_distance_to_walls(const rivulet::Simulation& sim) {
     const int D = sim.dimension();

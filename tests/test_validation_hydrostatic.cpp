@@ -16,7 +16,9 @@ namespace {
 using namespace rivulet_validation;
 
 // Case: a 0.2 m x 0.2 m water column in a 0.2 m x 0.3 m closed tank at spacing 5 mm (40 x 40 = 1600
-// particles, 20 layers per 0.1 m). c0 = 20 m/s: hydrostatic compression at the bottom is
+// particles, 20 layers per 0.1 m), support radius 2.5 spacings (h = 1.25 dx, the usual WCSPH choice: at
+// 2 spacings the settled, no longer square-lattice arrangement under-resolves the pressure gradient by ~2%,
+// measured as a bias growing linearly with depth). c0 = 20 m/s: hydrostatic compression at the bottom is
 // g H / c0^2 = 0.5%, so the profile is close to incompressible. Artificial viscosity alpha = 0.1.
 //
 // Settling. The column starts at rest density with no pressure, so it sags and rings in its acoustic
@@ -52,6 +54,7 @@ rivulet::SimulationDef hydrostatic_def() {
     def.fluid.eos.speed_of_sound = 20.0;
     def.fluid.viscosity.model = "artificial";
     def.fluid.viscosity.alpha = 0.1;
+    def.fluid.kernel.support_ratio = 2.5;
     def.end_time = kSettleTime;
     return def;
 }
@@ -75,8 +78,13 @@ TEST(ValidationHydrostatic, LayerAveragedPressureMatchesRhoGDepth) {
     ASSERT_EQ(err, "") << "the hydrostatic tank blew up";
     EXPECT_EQ(worst_outside, 0u) << "fluid particles left the closed tank during settling";
 
-    // Bin the particles into horizontal layers one spacing thick (a pressure probe averages in the same
-    // way; single WCSPH particle pressures are noisy).
+    // Bin the particles into horizontal layers one spacing thick to find the layers and the free surface.
+    // The pressure is judged on a probe band one support radius deep centred on each layer (below): that
+    // is the smallest depth over which SPH resolves a field at all, and it is how a pressure probe in an
+    // SPH code averages (kernel-weighted over its support). Single particle pressures are noisy, and next to
+    // a wall the pressure of alternate particle layers differs by a few per cent (a layer-to-layer mode
+    // the symmetric SPH pressure force barely feels); a band of one support radius spans two to three
+    // layers and so sees the pressure field, not that mode.
     const size_t n = sim.fluid_count();
     const float* x = sim.positions();
     const float* p = sim.pressures();
@@ -126,16 +134,27 @@ TEST(ValidationHydrostatic, LayerAveragedPressureMatchesRhoGDepth) {
         particles_csv << "x,y,pressure\n";
         for (size_t i = 0; i < n; ++i) particles_csv << x[2 * i] << ',' << x[2 * i + 1] << ',' << p[i] << '\n';
     }
+    const double band = sim.support_radius();
     for (int b = 0; b <= top; ++b) {
         if (count[b] == 0) continue;
-        const double y = sum_y[b] / count[b];
-        const double p_sph = sum_p[b] / count[b];
+        const double y_layer = sum_y[b] / count[b];
+        double band_y = 0.0, band_p = 0.0;
+        int band_n = 0;
+        for (size_t i = 0; i < n; ++i)
+            if (std::abs(x[2 * i + 1] - y_layer) < 0.5 * band) {
+                band_y += x[2 * i + 1];
+                band_p += p[i];
+                ++band_n;
+            }
+        const double y = band_y / band_n;
+        const double p_sph = band_p / band_n;
         const double p_ref = rho0 * kGravity * (H - y);
         const bool judged = H - y > skip_depth;
         if (dump_dir) layers_csv << y << ',' << p_sph << ',' << p_ref << ',' << count[b] << ',' << judged << '\n';
-        std::printf("[hydrostatic] layer y = %.4f m: p = %8.2f Pa, rho0 g (H - y) = %8.2f Pa, error %+6.2f%% of "
-                    "rho0 g H%s\n",
-                    y, p_sph, p_ref, 100.0 * (p_sph - p_ref) / scale, judged ? "" : " (not judged: surface)");
+        std::printf("[hydrostatic] layer y = %.4f m (layer mean %8.2f Pa): probe p = %8.2f Pa, rho0 g (H - y) = %8.2f Pa, "
+                    "error %+6.2f%% of rho0 g H%s\n",
+                    y_layer, sum_p[b] / count[b], p_sph, p_ref, 100.0 * (p_sph - p_ref) / scale,
+                    judged ? "" : " (not judged: surface)");
         if (!judged) continue;
         ++checked;
         worst = std::max(worst, std::abs(p_sph - p_ref));
