@@ -60,6 +60,24 @@ inline size_t count_leaked_through_walls(const rivulet::Simulation& sim) {
     return leaked;
 }
 
+/// Pressure averaged over a probe band one support radius deep centred at height y (2D), and the band's
+/// mean height: the smallest depth over which SPH resolves a field (see the core hydrostatic test).
+inline void probe_pressure(const rivulet::Simulation& sim, double y, double& band_y, double& band_p) {
+    const double half = 0.5 * sim.support_radius();
+    const float* x = sim.positions();
+    const float* p = sim.pressures();
+    double sy = 0.0, sp = 0.0;
+    int n = 0;
+    for (size_t i = 0; i < sim.fluid_count(); ++i)
+        if (std::abs(x[2 * i + 1] - y) < half) {
+            sy += x[2 * i + 1];
+            sp += p[i];
+            ++n;
+        }
+    band_y = n ? sy / n : y;
+    band_p = n ? sp / n : 0.0;
+}
+
 /// The q-quantile (0..1) of the fluid particles' speeds (m/s).
 inline double speed_quantile(const rivulet::Simulation& sim, double q) {
     const int D = sim.dimension();
