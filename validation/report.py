@@ -203,9 +203,9 @@ def hydrostatic(dump_dir, images):
 
     fig, (ax, ax2) = plt.subplots(1, 2, figsize=(8.4, 4.4), gridspec_kw={"width_ratios": [1.4, 1]})
     ax.scatter(part["pressure"] / 1000.0, part["y"], s=2, color="0.7", label="particles", rasterized=True)
-    ax.plot(lp[judged] / 1000.0, ly[judged], "o", color="#1f5fa8", ms=4, label="layer averages (judged)")
+    ax.plot(lp[judged] / 1000.0, ly[judged], "o", color="#1f5fa8", ms=4, label="probe averages, one support radius deep (judged)")
     ax.plot(lp[~judged] / 1000.0, ly[~judged], "o", mfc="none", color="#1f5fa8", ms=4,
-            label="layer averages near the surface (not judged)")
+            label="probe averages near the surface (not judged)")
     yy = np.linspace(0, H, 50)
     ax.plot(RHO0 * G * (H - yy) / 1000.0, yy, "-", color="#c0392b", lw=1.5, label=r"$\rho_0 g (H - y)$")
     ax.axhline(H, color="0.3", lw=0.8, ls="--")
@@ -303,7 +303,7 @@ def write_markdown(path, results, tests_output):
     w("|---|---|---|---|---|")
     w("| Dam break 2D | Martin & Moyce (1952), Table 2 | front Z within 10%% for T in [0.8, 3.0], one shift "
       "abs(dT) <= 0.2 | worst %.1f%% with dT = %+.3f | %s |" % (100 * db["worst"], db["shift"], verdict(db["worst"] <= 0.10)))
-    w("| Hydrostatic tank | p = rho0 g (H - y) | layer averages within 2%% of rho0 g H below the top layers | "
+    w("| Hydrostatic tank | p = rho0 g (H - y) | probe (layer-centred band one support radius deep) averages within 2%% of rho0 g H below the top layers | "
       "worst %.2f%% over %d layers | %s |" % (100 * hs["worst"], hs["layers"], verdict(hs["worst"] <= 0.02)))
     w("| Closed-tank slosh | energy conservation with viscosity | E(t) - E0 <= 1%% of E0 | largest gain %+.3f%% | %s |"
       % (100 * sl["gain"], verdict(sl["gain"] <= 0.01)))
