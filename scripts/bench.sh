@@ -10,6 +10,7 @@
 #   BUILD=build-perf bash scripts/bench.sh            # build dir holding bin/rivulet
 #   REPEATS=5 SCALING_MAX=400000 bash scripts/bench.sh
 #   SKIP_CALLGRIND=1 bash scripts/bench.sh            # wall times only
+#   SIZES="10000" SCALING_MAX=0 REPEATS=1 bash scripts/bench.sh   # a quick check of the harness
 #   RESULTS=/tmp/r.jsonl REPORT_ONLY=1 bash scripts/bench.sh   # rewrite the docs from earlier results
 set -euo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"
@@ -20,6 +21,7 @@ work="${BENCH_WORK:-$build/bench}"
 results="${RESULTS:-$work/results.jsonl}"
 repeats="${REPEATS:-3}"
 scaling_max="${SCALING_MAX:-1000000}"
+sizes="${SIZES:-10000 40000 160000}"   # thread series targets
 python=/usr/bin/python3   # Debian's numpy and matplotlib import under the system interpreter only
 
 if [ ! -x "$cli" ]; then
@@ -61,7 +63,7 @@ run() {
 if [ -z "${REPORT_ONLY:-}" ]; then
   : > "$results"
   # Thread series, 3D and 2D WCSPH dam break at ~10k, 40k, 160k.
-  for n in 10000 40000 160000; do
+  for n in $sizes; do
     s3="$(spacing 3 $n)"; s2="$(spacing 2 $n)"; st="$(steps_for $n)"
     for t in 1 2; do
       run threads3d "$n" dam_break_3d "$t" "$st" 2 --set "particle_spacing=$s3"

@@ -262,6 +262,7 @@ void World<D>::compute_boundary_density() {
 
 template <int D>
 void World<D>::sort_particles() {
+    list_valid_ = false;
     grid.sort(fluid.x.data(), fluid.size(), order_, keys_);
     gather(*jobs, fluid.x, order_, scratch_vec_);
     gather(*jobs, fluid.v, order_, scratch_vec_);
@@ -282,17 +283,28 @@ template <int D>
 void World<D>::compute_density() {
     const Kernel<D>& W = c.kernel;
     const float m = c.mass, rho0 = c.rest_density;
-    parallel_for(*jobs, fluid.size(), kGrain, [&](size_t b, size_t e) {
+    // The same pass records every particle's fluid neighbours for the force passes of this step.
+    const size_t n = fluid.size();
+    list_chunks_.resize(chunk_count(n, kGrain));
+    list_end_.resize(n);
+    parallel_for(*jobs, n, kGrain, [&](size_t b, size_t e) {
+        std::vector<uint32_t>& list = list_chunks_[b / kGrain];
+        list.clear();
         for (size_t i = b; i < e; ++i) {
             const Vec<D> xi = fluid.x[i];
             float fluid_sum = 0.0f, boundary_sum = 0.0f;
-            for_each_fluid_neighbor(xi, [&](uint32_t, const Vec<D>&, float r2) { fluid_sum += W.value(std::sqrt(r2)); });
+            for_each_fluid_neighbor(xi, [&](uint32_t j, const Vec<D>&, float r2) {
+                fluid_sum += W.value(std::sqrt(r2));
+                list.push_back(j);
+            });
+            list_end_[i] = static_cast<uint32_t>(list.size());
             for_each_boundary_neighbor(xi, [&](uint32_t k, const Vec<D>&, float r2) {
                 boundary_sum += boundary.volume[k] * W.value(std::sqrt(r2));
             });
             fluid.rho[i] = m * fluid_sum + rho0 * boundary_sum;
         }
     });
+    list_valid_ = true;
 }
 
 template <int D>
@@ -322,7 +334,7 @@ void World<D>::compute_non_pressure_accelerations() {
             Vec<D> ai = c.gravity;
             Vec<D> dv{};
             if (model != ViscosityModel::none || xsph) {
-                for_each_fluid_neighbor(xi, [&](uint32_t j, const Vec<D>& xij, float r2) {
+                for_each_listed_fluid_neighbor(i, [&](uint32_t j, const Vec<D>& xij, float r2) {
                     if (r2 <= 0.0f) return;
                     const Vec<D> vij = vi - fluid.v[j];
                     const float r = std::sqrt(r2);
@@ -365,16 +377,29 @@ template <int D>
 void World<D>::add_pressure_accelerations() {
     const Kernel<D>& W = c.kernel;
     const float m = c.mass, rho0 = c.rest_density;
-    parallel_for(*jobs, fluid.size(), kGrain, [&](size_t b, size_t e) {
+    // p/rho^2 once per particle (fluid in scratch_float_, boundary in boundary_pressure_term_) instead of
+    // once per pair: the same expressions, so the same values.
+    const size_t n = fluid.size();
+    std::vector<float>& term = scratch_float_;
+    term.resize(n);
+    boundary_pressure_term_.resize(boundary.size());
+    parallel_for(*jobs, n, 4 * kGrain, [&](size_t b, size_t e) {
+        for (size_t i = b; i < e; ++i) term[i] = fluid.p[i] / (fluid.rho[i] * fluid.rho[i]);
+    });
+    parallel_for(*jobs, boundary.size(), 4 * kGrain, [&](size_t b0, size_t b1) {
+        for (size_t k = b0; k < b1; ++k)
+            boundary_pressure_term_[k] =
+                boundary.p[k] > 0.0f ? boundary.gain[k] * boundary.p[k] / (boundary.rho[k] * boundary.rho[k]) : 0.0f;
+    });
+    parallel_for(*jobs, n, kGrain, [&](size_t b, size_t e) {
         for (size_t i = b; i < e; ++i) {
             const Vec<D> xi = fluid.x[i];
-            const float pi_term = fluid.p[i] / (fluid.rho[i] * fluid.rho[i]);
+            const float pi_term = term[i];
             Vec<D> ai{};
             // Monaghan (1992) symmetric form: a_i = -sum_j m_j (p_i/rho_i^2 + p_j/rho_j^2) grad W_ij.
-            for_each_fluid_neighbor(xi, [&](uint32_t j, const Vec<D>& xij, float r2) {
+            for_each_listed_fluid_neighbor(i, [&](uint32_t j, const Vec<D>& xij, float r2) {
                 if (r2 <= 0.0f) return;
-                const float pj_term = fluid.p[j] / (fluid.rho[j] * fluid.rho[j]);
-                ai -= W.gradient(xij, std::sqrt(r2)) * (m * (pi_term + pj_term));
+                ai -= W.gradient(xij, std::sqrt(r2)) * (m * (pi_term + term[j]));
             });
             // Boundary: the symmetric pair force with the boundary particle's own pressure,
             //   a_i -= sum_b rho0 V_b (p_i/rho_i^2 + s_b p_b/rho_b^2) grad W_ib,
@@ -386,7 +411,7 @@ void World<D>::add_pressure_accelerations() {
             // layer, which then sits at twice the hydrostatic pressure.)
             for_each_boundary_neighbor(xi, [&](uint32_t k, const Vec<D>& xik, float r2) {
                 if (r2 <= 0.0f) return;
-                const float pb_term = boundary.p[k] > 0.0f ? boundary.gain[k] * boundary.p[k] / (boundary.rho[k] * boundary.rho[k]) : 0.0f;
+                const float pb_term = boundary_pressure_term_[k];
                 ai -= W.gradient(xik, std::sqrt(r2)) * (rho0 * boundary.volume[k] * (pi_term + pb_term));
             });
             fluid.a[i] += ai;
@@ -437,6 +462,7 @@ std::string World<D>::check_accelerations() const {
 
 template <int D>
 void World<D>::kick_drift(float step) {
+    list_valid_ = false;
     const bool xsph = c.xsph > 0.0f && xsph_dv.size() == fluid.size();
     parallel_for(*jobs, fluid.size(), 4 * kGrain, [&](size_t b, size_t e) {
         for (size_t i = b; i < e; ++i) {
@@ -450,6 +476,7 @@ void World<D>::kick_drift(float step) {
 
 template <int D>
 void World<D>::undo_kick_drift(float step) {
+    list_valid_ = false;
     const bool xsph = c.xsph > 0.0f && xsph_dv.size() == fluid.size();
     parallel_for(*jobs, fluid.size(), 4 * kGrain, [&](size_t b, size_t e) {
         for (size_t i = b; i < e; ++i) {
@@ -564,6 +591,8 @@ size_t World<D>::memory_bytes() const {
                    boundary.grid.memory_bytes() + bytes_of(xsph_dv) + bytes_of(order_) + bytes_of(keys_) +
                    bytes_of(scratch_vec_) + bytes_of(scratch_float_) + bytes_of(scratch_id_);
     for (const auto& attr : extra_) total += bytes_of(attr);
+    for (const auto& list : list_chunks_) total += bytes_of(list);
+    total += bytes_of(list_chunks_) + bytes_of(list_end_) + bytes_of(boundary_pressure_term_);
     total += bytes_of(surface_normals);
     return total;
 }

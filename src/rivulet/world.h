@@ -168,6 +168,33 @@ public:
         });
     }
 
+    /// Calls f(j, xij, r2) for the fluid neighbours j of fluid particle i (i itself included), in the order
+    /// for_each_fluid_neighbor visits them, from the neighbour list compute_density() built; falls back to
+    /// the grid query when there is no valid list (positions changed since). Same calls, same order, so
+    /// the same sums to the bit; a pass then reads ~27 (3D) instead of ~216 grid candidates per particle.
+    template <class F>
+    void for_each_listed_fluid_neighbor(size_t i, F&& f) const {
+        const Vec<D> xi = fluid.x[i];
+        if (!list_valid_) {
+            for_each_fluid_neighbor(xi, f);
+            return;
+        }
+        const float H2 = c.H * c.H;
+        const Vec<D>* xs = fluid.x.data();
+        const uint32_t* js = list_chunks_[i / kGrain].data();
+        const uint32_t begin = i % kGrain == 0 ? 0u : list_end_[i - 1], end = list_end_[i];
+        for (uint32_t k = begin; k < end; ++k) {
+            const uint32_t j = js[k];
+            const Vec<D> xij = xi - xs[j];
+            const float r2 = length_squared(xij);
+            if (r2 < H2) f(j, xij, r2);
+        }
+    }
+    /// True while the fluid neighbour lists match the positions (from compute_density() until particles
+    /// move through sort_particles(), kick_drift() or undo_kick_drift()). A solver that moves particles
+    /// itself calls sort_particles() or compute_density() before the force passes, as every solver does.
+    bool neighbor_lists_valid() const { return list_valid_; }
+
     /// Whole-fluid diagnostics.
     Stats stats() const;
     /// Per-particle display field.
@@ -192,6 +219,13 @@ private:
     void build_particles();
     void compute_boundary_volumes();
     std::vector<std::vector<float>> extra_;
+    // Fluid neighbour lists: one buffer of neighbour indices per kGrain chunk (filled in parallel without
+    // atomics, capacity kept from step to step) and, per particle, the end of its entries in its chunk's
+    // buffer (its begin is the previous particle's end, or 0 at a chunk start).
+    std::vector<std::vector<uint32_t>> list_chunks_;
+    std::vector<uint32_t> list_end_;
+    bool list_valid_ = false;
+    std::vector<float> boundary_pressure_term_;  // s_b p_b / rho_b^2 of the pressure pass (m^5/(kg s^2))
     std::vector<uint32_t> order_, keys_;
     std::vector<Vec<D>> scratch_vec_;
     std::vector<float> scratch_float_;

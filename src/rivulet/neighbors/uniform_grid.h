@@ -49,7 +49,10 @@ public:
 
     /// Integer cell coordinate of x along an axis, clamped to the grid.
     int coord(const Vec<D>& x, int axis) const {
-        const int c = static_cast<int>(std::floor((x[axis] - origin_[axis]) * inv_cell_));
+        // Truncation instead of floor (a libm call without SSE4.1): they differ only on (-1, 0), which the
+        // clamp maps to 0 either way. The upper clamp first keeps the conversion in range.
+        const float u = std::min((x[axis] - origin_[axis]) * inv_cell_, static_cast<float>(dims_[axis]));
+        const int c = static_cast<int>(u);
         return std::min(std::max(c, 0), dims_[axis] - 1);
     }
     /// Linear cell index of x (x fastest, then y, then z).
