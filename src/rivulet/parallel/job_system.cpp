@@ -2,6 +2,7 @@
 
 namespace rivulet {
 
+
 ThreadPoolJobSystem::ThreadPoolJobSystem(int threads) {
     if (threads <= 0) threads = static_cast<int>(std::thread::hardware_concurrency());
     if (threads <= 0) threads = 1;
@@ -17,51 +18,67 @@ ThreadPoolJobSystem::~ThreadPoolJobSystem() {
     for (auto& w : workers_) w.join();
 }
 
-// Claims tasks until none are left. Only called while fn_ and task_count_ are fixed: run() does not
-// return, and so cannot start another run, until every worker that entered here has left.
-void ThreadPoolJobSystem::drain() {
+// Claims tasks of run `gen` until none are left; returns how many this thread ran. The claim counter
+// holds the run's generation in its high 32 bits, so a worker that arrives late, after its run has
+// finished and the next one has started, can never claim (and run the old callable on) a task of the
+// next run.
+size_t ThreadPoolJobSystem::drain(TaskRef fn, size_t task_count, uint64_t gen) {
     size_t done_here = 0;
+    const uint64_t tag = (gen & 0xffffffffu) << 32;
+    uint64_t v = next_task_.load(std::memory_order_relaxed);
     for (;;) {
-        const size_t t = next_task_.fetch_add(1, std::memory_order_relaxed);
-        if (t >= task_count_) break;
-        (*fn_)(t);
+        if ((v & ~uint64_t{0xffffffffu}) != tag) break;
+        const size_t t = static_cast<size_t>(v & 0xffffffffu);
+        if (t >= task_count) break;
+        if (!next_task_.compare_exchange_weak(v, v + 1, std::memory_order_acq_rel, std::memory_order_relaxed)) continue;
+        fn(t);
         ++done_here;
+        v = next_task_.load(std::memory_order_relaxed);
     }
-    std::lock_guard<std::mutex> lock(mutex_);
-    finished_tasks_ += done_here;
+    return done_here;
 }
 
-void ThreadPoolJobSystem::run(size_t task_count, const std::function<void(size_t)>& fn) {
+void ThreadPoolJobSystem::run(size_t task_count, TaskRef fn) {
     if (task_count == 0) return;
+    uint64_t gen = 0;
     {
         std::lock_guard<std::mutex> lock(mutex_);
-        fn_ = &fn;
+        fn_ = fn;
         task_count_ = task_count;
-        finished_tasks_ = 0;
-        next_task_.store(0, std::memory_order_relaxed);
-        ++generation_;
+        finished_tasks_.store(0, std::memory_order_relaxed);
+        gen = generation_.load(std::memory_order_relaxed) + 1;
+        next_task_.store((gen & 0xffffffffu) << 32, std::memory_order_relaxed);
+        generation_.store(gen, std::memory_order_release);
     }
     wake_.notify_all();
-    drain();
-    std::unique_lock<std::mutex> lock(mutex_);
-    done_.wait(lock, [&] { return finished_tasks_ == task_count_ && active_workers_ == 0; });
-    fn_ = nullptr;
+    const size_t mine = drain(fn, task_count, gen);
+    finished_tasks_.fetch_add(mine, std::memory_order_acq_rel);
+    auto finished = [&] { return finished_tasks_.load(std::memory_order_acquire) == task_count; };
+    if (!finished()) {
+        std::unique_lock<std::mutex> lock(mutex_);
+        done_.wait(lock, finished);
+    }
 }
 
 void ThreadPoolJobSystem::worker_loop() {
     uint64_t seen = 0;
     for (;;) {
+        TaskRef fn;
+        size_t count = 0;
         {
             std::unique_lock<std::mutex> lock(mutex_);
-            wake_.wait(lock, [&] { return stop_ || (generation_ != seen && fn_ != nullptr); });
+            wake_.wait(lock, [&] { return stop_ || generation_.load(std::memory_order_relaxed) != seen; });
             if (stop_) return;
-            seen = generation_;
-            ++active_workers_;
+            seen = generation_.load(std::memory_order_relaxed);
+            fn = fn_;
+            count = task_count_;
         }
-        drain();
+        const size_t done_here = drain(fn, count, seen);
+        if (done_here == 0) continue;
         {
+            // Under the lock, so that run() cannot miss the notification between its check and its wait.
             std::lock_guard<std::mutex> lock(mutex_);
-            --active_workers_;
+            finished_tasks_.fetch_add(done_here, std::memory_order_acq_rel);
         }
         done_.notify_all();
     }

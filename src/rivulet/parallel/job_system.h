@@ -13,12 +13,30 @@
 #include <atomic>
 #include <condition_variable>
 #include <cstddef>
-#include <functional>
+#include <cstdint>
 #include <mutex>
 #include <thread>
+#include <type_traits>
 #include <vector>
 
 namespace rivulet {
+
+/// A non-owning reference to a callable taking a task number: two pointers, no allocation (a
+/// std::function holding parallel_for's lambda allocated on every parallel loop).
+class TaskRef {
+public:
+    /// A callable that does nothing.
+    TaskRef() : context_(nullptr), call_([](const void*, size_t) {}) {}
+    /// Refers to `f`, which must outlive every call.
+    template <class F, class = std::enable_if_t<!std::is_same_v<std::decay_t<F>, TaskRef>>>
+    TaskRef(const F& f) : context_(&f), call_([](const void* c, size_t t) { (*static_cast<const F*>(c))(t); }) {}
+    /// Runs task t.
+    void operator()(size_t t) const { call_(context_, t); }
+
+private:
+    const void* context_;
+    void (*call_)(const void*, size_t);
+};
 
 /// Runs `task_count` independent tasks, numbered 0..task_count-1, and returns when all are done.
 class JobSystem {
@@ -27,19 +45,21 @@ public:
     /// Number of threads that execute tasks (1 for the serial implementation).
     virtual int thread_count() const = 0;
     /// Runs fn(task) for every task in [0, task_count); blocks until all have finished.
-    virtual void run(size_t task_count, const std::function<void(size_t)>& fn) = 0;
+    virtual void run(size_t task_count, TaskRef fn) = 0;
 };
 
 /// Runs every task on the calling thread, in order. Bit-for-bit deterministic.
 class SerialJobSystem final : public JobSystem {
 public:
     int thread_count() const override { return 1; }
-    void run(size_t task_count, const std::function<void(size_t)>& fn) override {
+    void run(size_t task_count, TaskRef fn) override {
         for (size_t t = 0; t < task_count; ++t) fn(t);
     }
 };
 
-/// A fixed pool of worker threads; the calling thread takes tasks too.
+/// A fixed pool of worker threads; the calling thread takes tasks too. Idle workers sleep on a condition
+/// variable (spinning for the next loop was measured slower on this shared 2-core machine: 24.6 against
+/// 20.6 ms per DFSPH step).
 class ThreadPoolJobSystem final : public JobSystem {
 public:
     /// Starts `threads` - 1 workers (threads <= 0 means std::thread::hardware_concurrency()).
@@ -49,23 +69,22 @@ public:
     ThreadPoolJobSystem& operator=(const ThreadPoolJobSystem&) = delete;
 
     int thread_count() const override { return static_cast<int>(workers_.size()) + 1; }
-    void run(size_t task_count, const std::function<void(size_t)>& fn) override;
+    void run(size_t task_count, TaskRef fn) override;
 
 private:
     void worker_loop();
-    void drain();
+    size_t drain(TaskRef fn, size_t task_count, uint64_t gen);
 
     std::vector<std::thread> workers_;
     std::mutex mutex_;
     std::condition_variable wake_;
     std::condition_variable done_;
-    const std::function<void(size_t)>* fn_ = nullptr;
-    size_t task_count_ = 0;
-    std::atomic<size_t> next_task_{0};
-    size_t finished_tasks_ = 0;
-    int active_workers_ = 0;  // workers inside drain() for the current run
-    uint64_t generation_ = 0;
-    bool stop_ = false;
+    TaskRef fn_;                  // the current run's tasks (guarded by mutex_)
+    size_t task_count_ = 0;       // guarded by mutex_
+    std::atomic<uint64_t> next_task_{0};       // run generation (high 32 bits) and next task (low 32 bits)
+    std::atomic<size_t> finished_tasks_{0};    // tasks of the current run that have returned
+    std::atomic<uint64_t> generation_{0};      // number of runs started
+    bool stop_ = false;                   // guarded by mutex_
 };
 
 /// Calls body(begin, end) over [0, n) in chunks of `grain` items, in parallel through `jobs`.
@@ -78,12 +97,12 @@ void parallel_for(JobSystem& jobs, size_t n, size_t grain, Body&& body) {
         for (size_t c = 0; c < chunks; ++c) body(c * grain, c * grain + grain < n ? c * grain + grain : n);
         return;
     }
-    const std::function<void(size_t)> fn = [&](size_t c) {
+    const auto fn = [&](size_t c) {
         const size_t begin = c * grain;
         const size_t end = begin + grain < n ? begin + grain : n;
         body(begin, end);
     };
-    jobs.run(chunks, fn);
+    jobs.run(chunks, TaskRef(fn));
 }
 
 /// Number of chunks parallel_for uses for n items: the size of a per-chunk partial-result array.
