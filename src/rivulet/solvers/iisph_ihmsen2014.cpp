@@ -20,8 +20,11 @@
 //     o_i      = sum_j m (S_i - d_jj p_j^l - (S_j - d_ji p_i^l)) . grad W_ij + sum_b psi_b S_i . grad W_ib
 //     rho_i^l  = rho_i^adv + a_ii p_i^l + o_i                               (density the pressures give)
 //     p_i^l+1  = max(0, (1 - omega) p_i^l + omega (rho0 - rho_i^adv - o_i) / a_ii)
-//   until mean_i max(0, rho_i^l / rho0 - 1) <= solver.max_density_error and l >= solver.min_iterations,
-//   or l = solver.max_iterations
+//   until the mean residual of the complementarity problem (|rho_i^l / rho0 - 1| where p_i^l > 0,
+//   max(0, rho_i^l / rho0 - 1) where p_i^l = 0) is <= solver.max_density_error and l >= solver.min_iterations,
+//   or l = solver.max_iterations. The reported error is the mean compression max(0, rho_i^l / rho0 - 1).
+//   (A criterion on compression alone accepts a warm-started pressure that is too high: the fluid it
+//   over-expands shows no compression, and the excess pressure launched particles in our measurements.)
 //   a_i = a_i^np + a_i^p with dt^2 a_i^p = d_ii p_i + S_i (the core's pressure force), then v += dt a,
 //   x += dt v (symplectic Euler).
 #include <algorithm>
@@ -72,6 +75,7 @@ public:
         b_.resize(n);
         p_next_.resize(n);
         err_sum_.resize(chunks);
+        residual_sum_.resize(chunks);
 
         const float fdt = static_cast<float>(dt), dt2 = fdt * fdt;
         const float m = w.c.mass, rho0 = w.c.rest_density, inv_rho0 = 1.0f / rho0;
@@ -127,7 +131,7 @@ public:
             });
             // Jacobi update into p_next, residual per chunk.
             parallel_for(*w.jobs, n, kGrain, [&](size_t b, size_t e) {
-                double es = 0.0;
+                double es = 0.0, rs = 0.0;
                 for (size_t i = b; i < e; ++i) {
                     const Vec<D> Si = S_[i];
                     const float pi = p[i];
@@ -141,18 +145,25 @@ public:
                     o += rho0 * dot(Si, boundary_grad_[i]);
                     const float aii = a_ii_[i];
                     const float rho_l = rho0 - b_[i] + aii * pi + o;
-                    es += std::max(0.0f, rho_l * inv_rho0 - 1.0f);
+                    const float compression = std::max(0.0f, rho_l * inv_rho0 - 1.0f);
+                    es += compression;
+                    rs += pi > 0.0f ? std::fabs(rho_l * inv_rho0 - 1.0f) : compression;
                     p_next_[i] = std::fabs(aii) > 1e-30f ? std::max(0.0f, (1.0f - kOmega) * pi + kOmega * (b_[i] - o) / aii)
                                                          : 0.0f;
                 }
                 err_sum_[b / kGrain] = es;
+                residual_sum_[b / kGrain] = rs;
             });
             p.swap(p_next_);
-            double total = 0.0;
-            for (size_t k = 0; k < chunks; ++k) total += err_sum_[k];
+            double total = 0.0, residual = 0.0;
+            for (size_t k = 0; k < chunks; ++k) {
+                total += err_sum_[k];
+                residual += residual_sum_[k];
+            }
             reached = n ? total / static_cast<double>(n) : 0.0;
+            residual = n ? residual / static_cast<double>(n) : 0.0;
             ++iterations;
-            if (reached <= s.max_density_error && iterations >= s.min_iterations) break;
+            if (residual <= s.max_density_error && iterations >= s.min_iterations) break;
         }
 
         // Pressure accelerations (the core's force, from the cached gradients) and the warm start.
@@ -176,7 +187,7 @@ private:
     NeighborList<D> neighbors_;
     std::vector<Vec<D>> d_ii_, v_adv_, S_, boundary_grad_;  // boundary_grad_ = sum_b V_b grad W_ib
     std::vector<float> a_ii_, b_, p_next_;
-    std::vector<double> err_sum_;
+    std::vector<double> err_sum_, residual_sum_;
 };
 
 template <int D>

@@ -7,19 +7,24 @@
 //   a_i^np     = g + viscosity                                         (World::compute_non_pressure_accelerations)
 //   p_i        = p_i(previous step) / 2                                (warm start, see below)
 //   repeat (iteration l):
-//     a_i^p    = -sum_j m (p_i/rho_i^2 + p_j/rho_j^2) grad W_ij - sum_b psi_b 2 p_i/rho_i^2 grad W_ib
+//     a_i^p    = -sum_j m (p_i + p_j)/rho0^2 grad W_ij - sum_b psi_b 2 p_i/rho0^2 grad W_ib   (paper eq. 5)
 //     v*_i     = v_i + dt (a_i^np + a_i^p)                              (predicted velocity)
 //     rho*_i   = rho_i + dt (sum_j m (v*_i - v*_j) . grad W_ij + sum_b psi_b v*_i . grad W_ib)
 //                                                                      (predicted density, boundary included)
 //     p_i     <- max(0, p_i + delta (rho*_i - rho0))                   (paper eq. 8, clamped at free surfaces)
-//   until mean_i max(0, rho*_i/rho0 - 1) <= solver.max_density_error, and l >= solver.min_iterations,
-//   or l = solver.max_iterations; then a^p from the last pressures, v += dt (a^np + a^p), x += dt v.
+//   until the mean residual (|rho*_i/rho0 - 1| where p_i > 0, max(0, rho*_i/rho0 - 1) where p_i = 0) is
+//   <= solver.max_density_error, and l >= solver.min_iterations, or l = solver.max_iterations; then a^p from
+//   the last pressures, v += dt (a^np + a^p), x += dt v. The reported error is the mean compression
+//   max(0, rho*_i/rho0 - 1). (On compression alone, a warm-started pressure that is too high passes: the
+//   fluid it over-expands shows no compression.)
 // The scaling factor is the paper's (eqs. 7-8), precomputed from a prototype particle with a full
 // rest-lattice neighbourhood at the scene spacing:
 //   delta = 1 / (beta (|sum_j grad W_ij|^2 + sum_j |grad W_ij|^2)),   beta = 2 (dt m / rho0)^2.
-// The pressure force is the core's (Monaghan's symmetric form plus the mirrored boundary pressure of
-// World::add_pressure_accelerations), with the kernel gradients of the step's start positions (cached
-// once per step: the paper also keeps the neighbourhood fixed during the iterations).
+// The pressure force is the symmetric form with rho0 in the denominators, as in the derivation of delta
+// (paper eq. 5; with rho_i instead, a spray particle of low density gets (rho0/rho_i)^2 times the response
+// delta assumes and the correction overshoots), plus the mirrored boundary pressure, with the kernel
+// gradients of the step's start positions (cached once per step: the paper also keeps the neighbourhood
+// fixed during the iterations).
 //
 // Two measured departures from the paper, both in docs/solvers.md:
 //  - rho*_i is the first-order expansion of the density at the predicted positions x*_i = x_i + dt v*_i
@@ -95,6 +100,7 @@ public:
         v_pred_.resize(n);
         boundary_grad_.resize(n);
         err_sum_.resize(chunks);
+        residual_sum_.resize(chunks);
 
         const float fdt = static_cast<float>(dt);
         const float m = w.c.mass, rho0 = w.c.rest_density, inv_rho0 = 1.0f / rho0;
@@ -124,23 +130,30 @@ public:
         while (iterations < s.max_iterations) {
             // Predicted density and pressure correction.
             parallel_for(*w.jobs, n, kGrain, [&](size_t b, size_t e) {
-                double es = 0.0;
+                double es = 0.0, rs = 0.0;
                 for (size_t i = b; i < e; ++i) {
                     const Vec<D> vi = v_pred_[i];
                     float div = 0.0f;
                     neighbors_.for_fluid(i, [&](uint32_t j, const Vec<D>& g) { div += dot(vi - v_pred_[j], g); });
                     const float rho_pred = rho[i] + fdt * (m * div + rho0 * dot(vi, boundary_grad_[i]));
-                    es += std::max(0.0f, rho_pred * inv_rho0 - 1.0f);
+                    const float compression = std::max(0.0f, rho_pred * inv_rho0 - 1.0f);
+                    es += compression;
+                    rs += p[i] > 0.0f ? std::fabs(rho_pred * inv_rho0 - 1.0f) : compression;
                     p[i] = std::max(0.0f, p[i] + delta * (rho_pred - rho0));
                 }
                 err_sum_[b / kGrain] = es;
+                residual_sum_[b / kGrain] = rs;
             });
-            double total = 0.0;
-            for (size_t k = 0; k < chunks; ++k) total += err_sum_[k];
+            double total = 0.0, residual = 0.0;
+            for (size_t k = 0; k < chunks; ++k) {
+                total += err_sum_[k];
+                residual += residual_sum_[k];
+            }
             reached = n ? total / static_cast<double>(n) : 0.0;
+            residual = n ? residual / static_cast<double>(n) : 0.0;
             ++iterations;
             pressure_accelerations(w, fdt);
-            if (reached <= s.max_density_error && iterations >= s.min_iterations) break;
+            if (residual <= s.max_density_error && iterations >= s.min_iterations) break;
         }
         parallel_for(*w.jobs, n, 4 * kGrain, [&](size_t b, size_t e) {
             for (size_t i = b; i < e; ++i) warm[i] = p[i];
@@ -152,16 +165,13 @@ public:
 private:
     // a_i = a_i^np + a_i^p (the core's pressure force, from the cached gradients) and v*_i = v_i + dt a_i.
     void pressure_accelerations(World<D>& w, float dt) {
-        const float m = w.c.mass, rho0 = w.c.rest_density;
-        const std::vector<float>& rho = w.fluid.rho;
+        const float m = w.c.mass, rho0 = w.c.rest_density, inv_rho0_2 = 1.0f / (rho0 * rho0);
         const std::vector<float>& p = w.fluid.p;
         parallel_for(*w.jobs, w.fluid.size(), kGrain, [&](size_t b, size_t e) {
             for (size_t i = b; i < e; ++i) {
-                const float pi_term = p[i] / (rho[i] * rho[i]);
+                const float pi_term = p[i] * inv_rho0_2;
                 Vec<D> ai{};
-                neighbors_.for_fluid(i, [&](uint32_t j, const Vec<D>& g) {
-                    ai -= g * (m * (pi_term + p[j] / (rho[j] * rho[j])));
-                });
+                neighbors_.for_fluid(i, [&](uint32_t j, const Vec<D>& g) { ai -= g * (m * (pi_term + p[j] * inv_rho0_2)); });
                 ai -= boundary_grad_[i] * (rho0 * kGamma * pi_term);
                 w.fluid.a[i] = a_np_[i] + ai;
                 v_pred_[i] = w.fluid.v[i] + w.fluid.a[i] * dt;
@@ -172,7 +182,7 @@ private:
     size_t previous_pressure_;  // World attribute: last step's pressure (Pa), for the warm start
     NeighborList<D> neighbors_;
     std::vector<Vec<D>> a_np_, v_pred_, boundary_grad_;  // boundary_grad_ = sum_b V_b grad W_ib
-    std::vector<double> err_sum_;
+    std::vector<double> err_sum_, residual_sum_;
 };
 
 template <int D>
