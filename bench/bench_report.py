@@ -241,6 +241,13 @@ def main():
         "memory": table_memory(rows),
         "callgrind": table_callgrind(rows),
     }
+    web = os.path.join(args.docs, "benchmarks-web.md")
+    if os.path.exists(web):
+        # The browser figures live in docs/benchmarks-web.md (written by web/tools/bench-web.mjs); a copy
+        # is kept here so that docs/benchmarks.md holds every speed figure.
+        body = open(web).read().strip()
+        sections["web"] = ("_Copied from [benchmarks-web.md](benchmarks-web.md) by bench/bench_report.py; "
+                           "regenerate that file with `node web/tools/bench-web.mjs`._\n\n" + body)
     for name, body in sections.items():
         text = replace_section(text, name, body)
     with open(md, "w") as f:
