@@ -5,18 +5,18 @@
 namespace rivulet {
 
 SolverEntry wcsph_solver_entry();
-SolverEntry dfsph_solver_entry();
-SolverEntry pbf_solver_entry();
 SolverEntry pcisph_solver_entry();
 SolverEntry iisph_solver_entry();
+SolverEntry dfsph_solver_entry();
+SolverEntry pbf_solver_entry();
 
 const std::vector<SolverEntry>& solver_registry() {
     static const std::vector<SolverEntry> entries = {
         wcsph_solver_entry(),
-        dfsph_solver_entry(),
-        pbf_solver_entry(),
         pcisph_solver_entry(),
         iisph_solver_entry(),
+        dfsph_solver_entry(),
+        pbf_solver_entry(),
     };
     return entries;
 }
