@@ -401,4 +401,36 @@ inline void convergence_case(const std::string& solver) {
     EXPECT_LE(reached.back(), tolerance);
 }
 
+/// The 2D dam break (a/25) against a box obstacle on the floor, run past the impact on the far wall: no
+/// particle leaks into the walls or enters the obstacle, and no particle is compressed anywhere near
+/// solver.blowup_density_error.
+inline void obstacle_2d_case(const std::string& solver) {
+    const double a = 0.146;
+    rivulet::SimulationDef def = dam_break_2d(a, 25, 0.4);
+    rivulet::ObstacleDef box;
+    box.shape = "box";
+    box.min = {2.2 * a, 0.0, 0.0};
+    box.max = {2.5 * a, 0.3 * a, 0.0};
+    def.obstacles = {box};
+    def.solver.name = solver;
+    rivulet::ThreadPoolJobSystem pool(2);
+    rivulet::Simulation sim(def, &pool);
+    size_t worst_outside = 0, inside_obstacle = 0;
+    double worst_density = 0.0;
+    const std::string err = run_until(sim, 0.8, 5, [&](const rivulet::Simulation& s) {
+        worst_outside = std::max(worst_outside, count_leaked_through_walls(s));
+        worst_density = std::max(worst_density, s.stats().density_error_max);
+        const float* x = s.positions();
+        size_t in = 0;
+        for (size_t i = 0; i < s.fluid_count(); ++i)
+            if (x[2 * i] > box.min[0] && x[2 * i] < box.max[0] && x[2 * i + 1] < box.max[1]) ++in;
+        inside_obstacle = std::max(inside_obstacle, in);
+    });
+    ASSERT_EQ(err, "");
+    EXPECT_EQ(worst_outside, 0u);
+    EXPECT_EQ(inside_obstacle, 0u) << "fluid entered the obstacle";
+    // Explosion: the largest single-particle compression stays far below solver.blowup_density_error (0.3).
+    EXPECT_LT(worst_density, 0.1);
+}
+
 }  // namespace rivulet_solver_cases
