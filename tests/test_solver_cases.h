@@ -21,61 +21,6 @@ namespace rivulet_solver_cases {
 
 using namespace rivulet_validation;
 
-/// One (T, Z) sample of the surge front.
-struct FrontPoint {
-    double T, Z;
-};
-
-/// Martin & Moyce (1952), Table 2, from tests/data/martin_moyce_1952_front.csv.
-inline std::vector<FrontPoint> read_martin_moyce() {
-    std::ifstream in(std::string(RIVULET_TEST_DATA_DIR) + "/martin_moyce_1952_front.csv");
-    std::vector<FrontPoint> table;
-    std::string line;
-    while (std::getline(in, line)) {
-        if (line.empty() || line[0] == '#' || line[0] == 'T') continue;
-        std::istringstream row(line);
-        FrontPoint pt{};
-        char comma = 0;
-        if (row >> pt.T >> comma >> pt.Z) table.push_back(pt);
-    }
-    return table;
-}
-
-/// Surge-front position (m), the same measure as tests/test_validation_dam_break.cpp: the largest x of a
-/// fluid particle with at least two others within `radius`, plus half a spacing.
-inline double surge_front(const rivulet::Simulation& sim, double radius, double spacing) {
-    const size_t n = sim.fluid_count();
-    const float* x = sim.positions();
-    std::vector<size_t> order(n);
-    for (size_t i = 0; i < n; ++i) order[i] = i;
-    std::sort(order.begin(), order.end(), [&](size_t a, size_t b) { return x[2 * a] > x[2 * b]; });
-    const double r2 = radius * radius;
-    for (size_t k = 0; k < n; ++k) {
-        const size_t i = order[k];
-        int near = 0;
-        for (size_t l = k + 1; l < n && x[2 * i] - x[2 * order[l]] < radius; ++l) {
-            const double dx = x[2 * i] - x[2 * order[l]], dy = x[2 * i + 1] - x[2 * order[l] + 1];
-            if (dx * dx + dy * dy < r2) ++near;
-        }
-        for (size_t l = k; l-- > 0 && x[2 * order[l]] - x[2 * i] < radius;) {
-            const double dx = x[2 * i] - x[2 * order[l]], dy = x[2 * i + 1] - x[2 * order[l] + 1];
-            if (dx * dx + dy * dy < r2) ++near;
-        }
-        if (near >= 2) return x[2 * i] + 0.5 * spacing;
-    }
-    return 0.0;
-}
-
-/// Linear interpolation of sampled Z(T), clamped outside the samples.
-inline double interpolate(const std::vector<FrontPoint>& s, double T) {
-    if (T <= s.front().T) return s.front().Z;
-    if (T >= s.back().T) return s.back().Z;
-    const auto it = std::lower_bound(s.begin(), s.end(), T, [](const FrontPoint& p, double t) { return p.T < t; });
-    const FrontPoint& b = *it;
-    const FrontPoint& a = *(it - 1);
-    return a.Z + (b.Z - a.Z) * (T - a.T) / (b.T - a.T);
-}
-
 /// The hydrostatic tank: 0.2 m x 0.2 m of water in a 0.2 m x 0.3 m closed box, spacing 5 mm (40 x 40 =
 /// 1600 particles), artificial viscosity alpha = 0.1 as in the core's hydrostatic test.
 inline rivulet::SimulationDef hydrostatic_def(const std::string& solver) {

@@ -16,61 +16,6 @@ namespace {
 
 using namespace rivulet_validation;
 
-struct Point {
-    double T, Z;
-};
-
-std::vector<Point> read_martin_moyce() {
-    std::ifstream in(std::string(RIVULET_TEST_DATA_DIR) + "/martin_moyce_1952_front.csv");
-    std::vector<Point> table;
-    std::string line;
-    while (std::getline(in, line)) {
-        if (line.empty() || line[0] == '#' || line[0] == 'T') continue;
-        std::istringstream row(line);
-        Point pt{};
-        char comma = 0;
-        if (row >> pt.T >> comma >> pt.Z) table.push_back(pt);
-    }
-    return table;
-}
-
-/// Surge-front position (m): the largest x among fluid particles that have at least two other fluid
-/// particles within `radius` (isolated spray ahead of the front is not the front), plus half a spacing
-/// (each particle stands for a cell of side `spacing`, so the column's edge at t = 0 is x = a exactly).
-double surge_front(const rivulet::Simulation& sim, double radius, double spacing) {
-    const size_t n = sim.fluid_count();
-    const float* x = sim.positions();
-    std::vector<size_t> order(n);
-    for (size_t i = 0; i < n; ++i) order[i] = i;
-    std::sort(order.begin(), order.end(), [&](size_t a, size_t b) { return x[2 * a] > x[2 * b]; });
-    const double r2 = radius * radius;
-    for (size_t k = 0; k < n; ++k) {
-        const size_t i = order[k];
-        int near = 0;
-        // Neighbours in x order on both sides of k, as long as they are within `radius` in x.
-        for (size_t l = k + 1; l < n && x[2 * i] - x[2 * order[l]] < radius; ++l) {
-            const double dx = x[2 * i] - x[2 * order[l]], dy = x[2 * i + 1] - x[2 * order[l] + 1];
-            if (dx * dx + dy * dy < r2) ++near;
-        }
-        for (size_t l = k; l-- > 0 && x[2 * order[l]] - x[2 * i] < radius;) {
-            const double dx = x[2 * i] - x[2 * order[l]], dy = x[2 * i + 1] - x[2 * order[l] + 1];
-            if (dx * dx + dy * dy < r2) ++near;
-        }
-        if (near >= 2) return x[2 * i] + 0.5 * spacing;
-    }
-    return 0.0;
-}
-
-/// Linear interpolation of the sampled Z(T); clamps outside the samples.
-double interpolate(const std::vector<Point>& s, double T) {
-    if (T <= s.front().T) return s.front().Z;
-    if (T >= s.back().T) return s.back().Z;
-    const auto it = std::lower_bound(s.begin(), s.end(), T, [](const Point& p, double t) { return p.T < t; });
-    const Point& b = *it;
-    const Point& a = *(it - 1);
-    return a.Z + (b.Z - a.Z) * (T - a.T) / (b.T - a.T);
-}
-
 // Resolution: a / 40 (a = 0.146 m, spacing 3.65 mm, 40 x 80 = 3200 fluid particles), cubic spline with
 // support radius 2 spacings, Tait EoS with c0 = 30 m/s (>= 10 x the ~2.4 m/s free-fall speed of the column
 // top), artificial viscosity alpha = 0.02, free-slip walls.
@@ -83,7 +28,7 @@ TEST(ValidationDamBreak, SurgeFrontMatchesMartinMoyce1952) {
     def.fluid.viscosity.alpha = 0.02;
     const double spacing = def.particle_spacing;
 
-    const std::vector<Point> experiment = read_martin_moyce();
+    const std::vector<FrontPoint> experiment = read_martin_moyce();
     ASSERT_GE(experiment.size(), 10u) << "could not read " << RIVULET_TEST_DATA_DIR
                                       << "/martin_moyce_1952_front.csv";
 
@@ -91,7 +36,7 @@ TEST(ValidationDamBreak, SurgeFrontMatchesMartinMoyce1952) {
     rivulet::Simulation sim(def, &pool);
     const double T_of_t = std::sqrt(2.0 * kGravity / a);  // T = t sqrt(2 g / a)
     const double T_end = 3.0 + 0.2 + 0.05;                // the largest shifted instant compared, plus margin
-    std::vector<Point> front;
+    std::vector<FrontPoint> front;
     size_t worst_outside = 0;
     double vmax = 0.0;
     const std::string err = run_until(sim, T_end / T_of_t, 4, [&](const rivulet::Simulation& s) {
@@ -112,7 +57,7 @@ TEST(ValidationDamBreak, SurgeFrontMatchesMartinMoyce1952) {
     for (int k = -40; k <= 40; ++k) {
         const double dT = 0.005 * k;
         double worst = 0.0;
-        for (const Point& e : experiment) {
+        for (const FrontPoint& e : experiment) {
             if (e.T < 0.8 || e.T > 3.0) continue;
             worst = std::max(worst, std::abs(interpolate(front, e.T + dT) - e.Z) / e.Z);
         }
@@ -125,7 +70,7 @@ TEST(ValidationDamBreak, SurgeFrontMatchesMartinMoyce1952) {
                 layers, spacing, sim.fluid_count(), static_cast<unsigned long long>(sim.step_count()), vmax);
     std::printf("[dam break] time shift used dT = %+.3f (simulation T = T_exp + dT); worst error %.1f%%\n",
                 best_shift, 100.0 * best_error);
-    for (const Point& e : experiment) {
+    for (const FrontPoint& e : experiment) {
         if (e.T < 0.8 || e.T > 3.0) continue;
         const double z = interpolate(front, e.T + best_shift);
         std::printf("[dam break] T = %.2f: Z_exp = %.2f, Z_sph = %.3f (%+.1f%%)\n", e.T, e.Z, z,
