@@ -360,20 +360,23 @@ inline void obstacle_2d_case(const std::string& solver) {
     def.solver.name = solver;
     rivulet::ThreadPoolJobSystem pool(2);
     rivulet::Simulation sim(def, &pool);
-    size_t worst_outside = 0, inside_obstacle = 0;
-    double worst_density = 0.0;
+    size_t worst_outside = 0;
+    double worst_density = 0.0, deepest = 0.0;  // deepest: penetration (m) past the box surface
     const std::string err = run_until(sim, 0.8, 5, [&](const rivulet::Simulation& s) {
         worst_outside = std::max(worst_outside, count_leaked_through_walls(s));
         worst_density = std::max(worst_density, s.stats().density_error_max);
         const float* x = s.positions();
-        size_t in = 0;
         for (size_t i = 0; i < s.fluid_count(); ++i)
-            if (x[2 * i] > box.min[0] && x[2 * i] < box.max[0] && x[2 * i + 1] < box.max[1]) ++in;
-        inside_obstacle = std::max(inside_obstacle, in);
+            if (x[2 * i] > box.min[0] && x[2 * i] < box.max[0] && x[2 * i + 1] < box.max[1])
+                deepest = std::max(deepest, std::min({x[2 * i] - box.min[0], box.max[0] - x[2 * i], box.max[1] - x[2 * i + 1]}));
     });
     ASSERT_EQ(err, "");
     EXPECT_EQ(worst_outside, 0u);
-    EXPECT_EQ(inside_obstacle, 0u) << "fluid entered the obstacle";
+    std::printf("[%s obstacle] deepest fluid particle %.2f spacings past the box surface\n", solver.c_str(),
+                deepest / def.particle_spacing);
+    // The same leak criterion as the domain walls (expect_no_leak): a centre in the half-spacing gap between
+    // the surface and the box's first particle layer touches the obstacle; one past that layer is inside it.
+    expect_no_leak(deepest, def.particle_spacing, "box obstacle");
     // Explosion: the largest single-particle compression stays far below solver.blowup_density_error (0.3).
     EXPECT_LT(worst_density, 0.1);
 }

@@ -149,14 +149,16 @@ public:
         compute_factors(w);
 
         w.compute_non_pressure_accelerations();
-        const double dt = std::min(allowed_dt(w, 0.0), dt_cap);
+        const double dt_free = allowed_dt(w, 0.0);
+        const double dt = std::min(dt_free, dt_cap);
         const float fdt = static_cast<float>(dt);
         parallel_for(*w.jobs, n, kGrain, [&](size_t b, size_t e) {
             for (size_t i = b; i < e; ++i) vs_[i] = w.fluid.v[i] + (w.fluid.a[i] + wall_hydro_[i]) * fdt;
         });
         const int div_iterations = divergence_solve(w, fdt);
         double reached = 0.0;
-        const int iterations = density_solve(w, fdt, reached);
+        const int iterations = density_solve(w, fdt, static_cast<float>(dt / dt_free), reached);
+        last_dt_ = fdt;
 
         // Total pressure of the step for display and output; a = (v* - v) / dt for the integrator.
         std::vector<float>& kappa = w.attribute(kappa_);
@@ -367,14 +369,24 @@ private:
                      error);
     }
 
-    int density_solve(World<D>& w, float dt, double& reached) {
+    // `fraction` (<= 1) is dt over the step the CFL condition allows: a step shortened to land on an output
+    // time corrects only that fraction of the present density error rho_i - rho0 (the velocity divergence
+    // is still removed in full), so that the correction speed, (rho_i - rho0) / rho0 h / dt, stays that of
+    // a full step; a 1 us step would otherwise set a tank at rest moving at ~1 m/s.
+    int density_solve(World<D>& w, float dt, float fraction, double& reached) {
         const float rho0 = w.c.rest_density;
         const int min_iterations = std::max(0, w.def.solver.min_iterations);
         const int max_iterations = std::max(min_iterations, w.def.solver.max_iterations);
         double error = 0.0;
-        const int it = solve(w, vs_, w.attribute(kappa_), 0.5f, false, dt, 1.0f / (dt * dt), w.def.solver.max_density_error * rho0,
+        // kappa ~ 1/dt^2 (a position correction over one step): rescale last step's to this dt so that
+        // the warm start asks for the same correction, at most as strong as kappa itself. Without it a
+        // short step (one that lands on an output time) followed by a full one applies its 1/dt^2-sized
+        // kappa over the long step: the dam break blew up that way at t = 0.82 s.
+        const float ratio = last_dt_ > 0.0f ? std::min(last_dt_ / dt, 1.0f) : 1.0f;
+        const float warm = 0.5f * ratio * ratio;
+        const int it = solve(w, vs_, w.attribute(kappa_), warm, false, dt, 1.0f / (dt * dt), w.def.solver.max_density_error * rho0,
                              min_iterations, max_iterations,
-                             [&](size_t i) { return w.fluid.rho[i] + dt * density_rate(w, i, vs_) - rho0; }, error);
+                             [&](size_t i) { return fraction * (w.fluid.rho[i] - rho0) + dt * density_rate(w, i, vs_); }, error);
         reached = error / rho0;
         return it;
     }
@@ -390,6 +402,7 @@ private:
     std::vector<double> partial_;       // per-chunk error sums
     std::vector<double> partial_res_;   // per-chunk residual sums
     int min_neighbors_ = 0;
+    float last_dt_ = 0.0f;              // dt of the last step (s), for the density warm start
 };
 
 template <int D>
