@@ -60,10 +60,10 @@ namespace rivulet {
 namespace {
 
 // Per-step neighbour lists with grad_i W_ij at the step's positions (the solves sweep the neighbourhoods
-// 2 to 40 times with the positions fixed; a grid query visits 3^D cells, i.e. several times more
-// candidates than neighbours). One buffer per kGrain chunk, so the build is one parallel pass without
-// atomics and buffers keep their capacity from step to step. Also sets rho_i, with the same sums in the
-// same order as World::compute_density.
+// 2 to 40 times with the positions fixed). The fluid neighbours come from the list World::compute_density
+// recorded (one grid query per particle and step, shared with the viscosity pass); the boundary neighbours
+// from the boundary grid. One buffer per kGrain chunk, so the build is one parallel pass without atomics
+// and buffers keep their capacity from step to step.
 template <int D>
 class CachedNeighbors {
 public:
@@ -71,34 +71,28 @@ public:
         uint32_t j;
         Vec<D> grad;
     };
+    /// Records the neighbours of every fluid particle; needs World::compute_density() of this step.
     void build(World<D>& w) {
         const size_t n = w.fluid.size();
         chunks_.resize(chunk_count(n, kGrain));
         fluid_.resize(2 * n);
         boundary_.resize(2 * n);
         const Kernel<D>& W = w.c.kernel;
-        const float m = w.c.mass, rho0 = w.c.rest_density;
         parallel_for(*w.jobs, n, kGrain, [&](size_t b, size_t e) {
             Chunk& ch = chunks_[b / kGrain];
             ch.fluid.clear();
             ch.boundary.clear();
             for (size_t i = b; i < e; ++i) {
-                float fluid_sum = 0.0f, boundary_sum = 0.0f;
                 fluid_[2 * i] = static_cast<uint32_t>(ch.fluid.size());
                 boundary_[2 * i] = static_cast<uint32_t>(ch.boundary.size());
-                w.for_each_fluid_neighbor(w.fluid.x[i], [&](uint32_t j, const Vec<D>& xij, float r2) {
-                    const float r = std::sqrt(r2);
-                    fluid_sum += W.value(r);
-                    if (r2 > 0.0f) ch.fluid.push_back({j, W.gradient(xij, r)});
+                w.for_each_listed_fluid_neighbor(i, [&](uint32_t j, const Vec<D>& xij, float r2) {
+                    if (r2 > 0.0f) ch.fluid.push_back({j, W.gradient(xij, std::sqrt(r2))});
                 });
                 w.for_each_boundary_neighbor(w.fluid.x[i], [&](uint32_t k, const Vec<D>& xik, float r2) {
-                    const float r = std::sqrt(r2);
-                    boundary_sum += w.boundary.volume[k] * W.value(r);
-                    if (r2 > 0.0f) ch.boundary.push_back({k, W.gradient(xik, r)});
+                    if (r2 > 0.0f) ch.boundary.push_back({k, W.gradient(xik, std::sqrt(r2))});
                 });
                 fluid_[2 * i + 1] = static_cast<uint32_t>(ch.fluid.size());
                 boundary_[2 * i + 1] = static_cast<uint32_t>(ch.boundary.size());
-                w.fluid.rho[i] = m * fluid_sum + rho0 * boundary_sum;
             }
         });
     }
@@ -137,7 +131,8 @@ public:
         const size_t n = w.fluid.size();
         resize(n);
         w.sort_particles();
-        neighbors_.build(w);  // also sets rho_i
+        w.compute_density();  // rho_i and the fluid neighbour lists
+        neighbors_.build(w);
         double avg = 0.0, max = 0.0;
         density_error(w, avg, max);
         if (max > w.def.solver.blowup_density_error) {
@@ -294,7 +289,7 @@ private:
             parallel_for(*w.jobs, n, kGrain, [&](size_t b, size_t e) {
                 for (size_t i = b; i < e; ++i) {
                     float num = 0.0f, den = 0.0f;
-                    w.for_each_fluid_neighbor(w.fluid.x[i], [&](uint32_t j, const Vec<D>&, float r2) {
+                    w.for_each_listed_fluid_neighbor(i, [&](uint32_t j, const Vec<D>&, float r2) {
                         const float vw = m / w.fluid.rho[j] * W.value(std::sqrt(r2));
                         num += vw * std::max(kappa[j], 0.0f);
                         den += vw;
