@@ -8,16 +8,22 @@ namespace {
 using namespace rivulet_solver_cases;
 
 TEST(SolverPcisph, HydrostaticTankDensityAtRest) { hydrostatic_case("pcisph"); }
-// Disabled: the layer-averaged pressure is 0.5% (top) to 2.5% (y = 3 cm) of rho0 g H above rho0 g (H - y),
-// and up to 6% in the two layers on the floor, so issue 4's 2% band is not met yet. Run with
-// --gtest_also_run_disabled_tests; see docs/solvers.md ("Known gaps").
+// Disabled: issue 4's 2% band is not met. Measured (Release, 2 threads): the layer-averaged pressure at
+// t = 1 s is 9.0% of rho0 g H high in the layer on the floor, +2 to +7.1% (alternating by layer) up to
+// y = 9 cm and 0.5 to 2.5% above. The 0.1% stop criterion does not pin the pressure to 2%: half the
+// hydrostatic field missing (the warm start's) changes the mean predicted density by ~0.01%. Tried and not
+// kept (each flipped one of the two solvers into steps at max_iterations, pressure 30-90% off): DFSPH's
+// hydrostatic wall pressure, a Shepard-smoothed warm start, warm start factors 0.8 to 1. See
+// docs/solvers.md ("Known gaps"). Run with --gtest_also_run_disabled_tests.
 TEST(SolverPcisph, DISABLED_HydrostaticTankPressureProfile) { hydrostatic_case("pcisph", 0.001, true); }
 TEST(SolverPcisph, DamBreak2DMatchesMartinMoyce1952) { dam_break_2d_case("pcisph"); }
 TEST(SolverPcisph, DamBreak3DNoLeakNoExplosion) { dam_break_3d_case("pcisph"); }
 TEST(SolverPcisph, ClosedTankNeverGainsEnergy) { energy_case("pcisph"); }
 TEST(SolverPcisph, MoreIterationsLowerTheDensityError) { convergence_case("pcisph"); }
-// DISABLED (issue 4 open): in the box-obstacle dam break one particle enters the obstacle (mirrored wall
-// pressure, no wall force on zero-pressure spray) and one is compressed 10%. Run with
+// DISABLED (issue 4 open): in the box-obstacle dam break no particle enters the obstacle or the walls
+// (measured), but the largest single-particle compression is 10.4% (limit 10%): particles caught in the
+// obstacle's lee corner reach MPa pressures and 40 m/s. A pressure cap per step made the case blow up at
+// the surge's impact (t ~ 0.1 s); see docs/solvers.md ("Known gaps"). Run with
 // --gtest_also_run_disabled_tests.
 TEST(SolverPcisph, DISABLED_NoLeakageNoExplosion2DWithObstacle) { obstacle_2d_case("pcisph"); }
 
