@@ -58,14 +58,36 @@ inline void expect_no_leak(double max_penetration, double spacing, const std::st
                                               << max_penetration / spacing << " spacings past the wall plane)";
 }
 
-/// Hydrostatic tank, part 1: the average density error at rest stays within the tolerance the solver was
-/// given. Part 2 (pressure profile) is hydrostatic_pressure_case.
+/// Hydrostatic tank: the average density error at rest stays within the tolerance the solver was given
+/// and, with check_pressure, the time-averaged layer pressure follows rho0 g (H - y) within 2% of rho0 g H.
 inline void hydrostatic_case(const std::string& solver, double tolerance = 0.001, bool check_pressure = false) {
     rivulet::SimulationDef def = hydrostatic_def(solver);
     def.solver.max_density_error = tolerance;  // 0.1%, the default
     const double settle = 0.6, t_end = 1.0;  // s; settled to max speed ~0.05 m/s by 0.5 s
     rivulet::ThreadPoolJobSystem pool(2);
     rivulet::Simulation sim(def, &pool);
+    // Layer sums of y and p over every step of the settled window, layers one spacing thick (as
+    // tests/test_validation_hydrostatic.cpp). Time-averaged: the pressure of a projection solver is the
+    // impulse of one step (p = rho kappa with kappa ~ (rho* - rho0) / dt^2), which carries the step's
+    // residual compression as well as the hydrostatic load. The tolerance on that residual (0.1% of rho0)
+    // leaves single steps tens of per cent off rho0 g (H - y) (measured for DFSPH: -19% to +45% in the floor
+    // layer at 0.1% density error, depending on the warm start), while a tank at rest that neither rises
+    // nor sinks must carry its weight on average: sum over steps of the pressure impulses = weight x time.
+    // WCSPH's pressure is a function of the density, so for it the mean equals each snapshot.
+    const double dx = def.particle_spacing, rho0 = def.fluid.rest_density;
+    const int bins = static_cast<int>(std::ceil(0.3 / dx));
+    std::vector<double> sum_y(bins, 0.0), sum_p(bins, 0.0);
+    std::vector<long> count(bins, 0);
+    auto accumulate_layers = [&](const rivulet::Simulation& s) {
+        const float* x = s.positions();
+        const float* p = s.pressures();
+        for (size_t i = 0; i < s.fluid_count(); ++i) {
+            const int b = std::min(std::max(static_cast<int>(std::floor(x[2 * i + 1] / dx)), 0), bins - 1);
+            sum_y[b] += x[2 * i + 1];
+            sum_p[b] += p[i];
+            ++count[b];
+        }
+    };
     double err_sum = 0.0, reported_max = 0.0;
     int samples = 0, unconverged = 0;
     size_t worst_outside = 0;
@@ -79,6 +101,7 @@ inline void hydrostatic_case(const std::string& solver, double tolerance = 0.001
         err_sum += sim.stats().density_error_avg;
         ++samples;
         worst_outside = std::max(worst_outside, count_outside_domain(sim));
+        if (check_pressure) accumulate_layers(sim);
     }
     ASSERT_GT(samples, 50);
     const double err_avg = err_sum / samples;
@@ -96,24 +119,10 @@ inline void hydrostatic_case(const std::string& solver, double tolerance = 0.001
     EXPECT_EQ(worst_outside, 0u);
     if (!check_pressure) return;
 
-    // Layer-averaged pressure, as tests/test_validation_hydrostatic.cpp: layers one spacing thick; the
-    // free surface is the highest layer at least half full, plus half a spacing.
-    const double dx = def.particle_spacing, rho0 = def.fluid.rest_density;
-    const size_t n = sim.fluid_count();
-    const float* x = sim.positions();
-    const float* p = sim.pressures();
-    const int bins = static_cast<int>(std::ceil(0.3 / dx));
-    std::vector<double> sum_y(bins, 0.0), sum_p(bins, 0.0);
-    std::vector<int> count(bins, 0);
-    for (size_t i = 0; i < n; ++i) {
-        const int b = std::min(std::max(static_cast<int>(std::floor(x[2 * i + 1] / dx)), 0), bins - 1);
-        sum_y[b] += x[2 * i + 1];
-        sum_p[b] += p[i];
-        ++count[b];
-    }
+    // The free surface is the highest layer at least half full on average, plus half a spacing.
     int top = -1;
     for (int b = 0; b < bins; ++b)
-        if (count[b] >= 20) top = b;  // 40 columns: at least half full
+        if (count[b] >= 20L * samples) top = b;  // 40 columns: at least half full
     ASSERT_GE(top, 0);
     const double H = sum_y[top] / count[top] + 0.5 * dx;
     // Tolerance 2% of rho0 g H (issue 4). Layers within one support radius plus one spacing of the surface

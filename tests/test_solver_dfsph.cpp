@@ -9,9 +9,10 @@ namespace {
 using namespace rivulet_solver_cases;
 
 TEST(SolverDfsph, HydrostaticTankDensityAtRest) { hydrostatic_case("dfsph"); }
-// DISABLED (issue 4 open): the density error meets the tolerance, but the pressure next to the floor is off by
-// up to ~4.5% of rho0 g H (bottom three layers); the DFSPH wall pressure needs the treatment the WCSPH walls
-// got. Run with --gtest_also_run_disabled_tests.
+// DISABLED (issue 4 open): the density error meets the tolerance, but the layer pressure averaged over the
+// settled window is 6.1% of rho0 g H high on the floor, then -1.6% and +3.6% (the layer checkerboard next to
+// the floor that PCISPH, IISPH and PBF show as well), within 2% above y = 2 cm. Run with
+// --gtest_also_run_disabled_tests.
 TEST(SolverDfsph, DISABLED_HydrostaticTankPressureProfile) { hydrostatic_case("dfsph", 0.001, true); }
 TEST(SolverDfsph, DamBreak2DMatchesMartinMoyce1952) { dam_break_2d_case("dfsph"); }
 TEST(SolverDfsph, DamBreak3DNoLeakNoExplosion) { dam_break_3d_case("dfsph"); }

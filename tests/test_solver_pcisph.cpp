@@ -8,10 +8,11 @@ namespace {
 using namespace rivulet_solver_cases;
 
 TEST(SolverPcisph, HydrostaticTankDensityAtRest) { hydrostatic_case("pcisph"); }
-// Disabled: issue 4's 2% band is not met. Measured (Release, 2 threads): the layer-averaged pressure at
-// t = 1 s is 9.0% of rho0 g H high in the layer on the floor, +2 to +7.1% (alternating by layer) up to
-// y = 9 cm and 0.5 to 2.5% above. The 0.1% stop criterion does not pin the pressure to 2%: half the
-// hydrostatic field missing (the warm start's) changes the mean predicted density by ~0.01%. Tried and not
+// Disabled: issue 4's 2% band is not met. Measured (Release, 2 threads), layer pressure averaged over the
+// settled window 0.6-1 s: 7.1% of rho0 g H high in the layer on the floor, then -3.2% and +5.3% (a layer
+// checkerboard next to the floor that every solver shows, DFSPH and PBF too: the symmetric SPH gradient
+// does not see p_(k-1) = p_(k+1), and the mirrored wall pressure sets only the floor layer), within 2% above
+// y = 2 cm. Single steps scatter much more (the 0.1% stop criterion does not pin the pressure). Tried and not
 // kept (each flipped one of the two solvers into steps at max_iterations, pressure 30-90% off): DFSPH's
 // hydrostatic wall pressure, a Shepard-smoothed warm start, warm start factors 0.8 to 1. See
 // docs/solvers.md ("Known gaps"). Run with --gtest_also_run_disabled_tests.

@@ -76,7 +76,7 @@ struct SolverDef {
     double dt_min = 1.0e-7;             ///< A step that would be shorter is an explosion (s).
     double dt_max = 2.0e-3;             ///< Longest step allowed (s).
     double max_density_error = 0.001;   ///< Iterative solvers: target average density error (fraction).
-    double max_divergence_error = 1.0e-4; ///< DFSPH divergence solver target: mean |Drho/Dt| dt / rho0 per step.
+    double max_divergence_error = 1.0e-3; ///< DFSPH divergence solver target: mean |Drho/Dt| dt / rho0 per step (0.1%, as SPlisHSPlasH's maxErrorV).
     int min_iterations = 2;             ///< Iterative solvers: minimum iterations per step.
     int max_iterations = 100;           ///< Iterative solvers: maximum iterations per step.
     double blowup_density_error = 0.3;  ///< A density error above this (fraction) stops the run as exploded.

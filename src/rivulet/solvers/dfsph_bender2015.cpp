@@ -44,9 +44,9 @@
 //   latter the layer next to the floor carries rho0 g dx too much pressure and near-wall particles jitter.
 // kappa and kappa^v are per-particle attributes (World::add_attribute), so they follow the re-sort. The
 // displayed pressure is p_i = rho_i (kappa_i + kappa^v_i): kappa / rho is p / rho^2 of the SPH force.
-// solver.max_divergence_error is per step (mean Drho/Dt dt / rho0); values near max_density_error / 10
-// (1e-4 for the default 0.1%) keep the density solver to a few iterations; the default 0.01 leaves the
-// divergence solver idle and the density solver near its iteration limit.
+// solver.max_divergence_error is per step (mean Drho/Dt dt / rho0), as SPlisHSPlasH's maxErrorV (in %);
+// the default 1e-3 is its default 0.1%. Measured on the 2D dam break at 8 mm (648 particles): 1e-4 costs
+// 2.1 density + 13.7 divergence iterations per step, 1e-3 2.4 + 1.2, at the same mean dt.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -121,6 +121,14 @@ private:
 constexpr float kNoSource = -3.0e38f;
 // Jacobi relaxation factor.
 constexpr float kRelaxation = 0.5f;
+// Largest share of a particle's present compression, as a fraction of rest density, that the density solver
+// removes in one step (the divergence part is always removed in full). A compressed start is relaxed over
+// several steps instead of one: relaxed Jacobi converges slowly on an error that is smooth over a large
+// block (its lowest modes), and on pressure_wave_2d (a block 11% denser than rest) 100 iterations left
+// single particles 35% compressed after the first step; with 1% per step it runs. In the a/40 dam break the
+// front and the average error are unchanged, the largest single-particle compression (a particle hit by
+// the surge, now relaxed over several steps) rises from 7% to 16%.
+constexpr float kMaxCorrectionPerStep = 0.01f;
 
 template <int D>
 class Dfsph final : public PressureSolver<D> {
@@ -381,7 +389,7 @@ private:
         const float warm = 0.5f * ratio * ratio;
         const int it = solve(w, vs_, w.attribute(kappa_), warm, false, dt, 1.0f / (dt * dt), w.def.solver.max_density_error * rho0,
                              min_iterations, max_iterations,
-                             [&](size_t i) { return fraction * (w.fluid.rho[i] - rho0) + dt * density_rate(w, i, vs_); }, error);
+                             [&](size_t i) { return fraction * std::min(w.fluid.rho[i] - rho0, kMaxCorrectionPerStep * rho0) + dt * density_rate(w, i, vs_); }, error);
         reached = error / rho0;
         return it;
     }
