@@ -216,6 +216,11 @@ describe('threads build (cross-origin isolated)', () => {
       return { vx: n ? s / n : 0, n };
     };
     const still = meanVx(before, cx, cy, true);
+    // One step per frame while dragging: at the page's real-time pace a frame covers up to ~16 ms of
+    // simulated time (DFSPH steps of 2 ms), so mouse moves between polls would see the pointer stand still
+    // for most of the drag; with one step per frame the drag's speed in simulated time is the same on a
+    // fast or a loaded machine.
+    await page.evaluate(() => window.rivulet.set('run.stepsPerFrame', 1));
     await page.mouse.move(box.x + sx, box.y + sy);
     await page.mouse.down();
     const steps = 12;
@@ -228,6 +233,7 @@ describe('threads build (cross-origin isolated)', () => {
     }
     const during = await page.evaluate(() => window.rivulet.particles());
     await page.mouse.up();
+    await page.evaluate(() => window.rivulet.set('run.stepsPerFrame', 0));
     await shot(page, 'drag_hydrostatic');
     const near = meanVx(during, cx + 0.06, cy, true);
     const far = meanVx(during, cx + 0.06, cy, false);
