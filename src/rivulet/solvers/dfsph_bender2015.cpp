@@ -31,7 +31,7 @@
 //   dt-independent pressure and is warm-started in full; the density solver is left with the position
 //   correction (kappa ~ 1/dt^2), which must not be re-applied in full next step, and is warm-started with
 //   half its last value, as in the authors' SPlisHSPlasH. This cut the iterations of the 2D tank several-fold.
-// - Both solvers are a projected, relaxed Jacobi iteration (omega = 0.5, kappa >= 0) on the signed residual,
+// - Both solvers are a projected, relaxed Jacobi iteration (omega = 0.7, kappa >= 0) on the signed residual,
 //   and stop on the complementarity residual (|s| where kappa > 0, max(s, 0) where kappa = 0), so a region
 //   pushed apart by a warm start is pulled back; the paper clamps the source at s >= 0 (increments >= 0,
 //   omega = 1), which cannot undo a warm start that overshoots. omega = 1 diverged with the signed residual.
@@ -119,8 +119,9 @@ private:
 
 // Marks a particle whose kappa is set to zero instead of being solved for.
 constexpr float kNoSource = -3.0e38f;
-// Jacobi relaxation factor.
-constexpr float kRelaxation = 0.5f;
+// Jacobi relaxation factor. 0.7 instead of 0.5 cut the iterations of the first 60 steps of the 40k 2D dam
+// break from 29 to 21.4 per step (density + divergence); 1 diverges with the signed residual.
+constexpr float kRelaxation = 0.7f;
 // Largest share of a particle's present compression, as a fraction of rest density, that the density solver
 // removes in one step (the divergence part is always removed in full). A compressed start is relaxed over
 // several steps instead of one: relaxed Jacobi converges slowly on an error that is smooth over a large
@@ -366,7 +367,12 @@ private:
         const std::vector<Vec<D>>& v = vs_;
         double error = 0.0;
         // Particles with a deficient neighbourhood (free surface) get no divergence pressure.
-        return solve(w, vs_, w.attribute(kappa_v_), 1.0f, true, dt, 1.0f / dt, w.def.solver.max_divergence_error * rho0 / dt,
+        // kappa^v is the steady pressure (dt-independent) plus the removal of the divergence left in v*,
+        // ~ 1/dt: after a step much shorter than this one (one that landed on an output time) the latter
+        // would be applied over the long step, so the warm start is scaled by min(1, dt_last / dt); a 1 us
+        // step in a tank at rest otherwise set it moving at 5x its settled speed.
+        const float warm = last_dt_ > 0.0f ? std::min(last_dt_ / dt, 1.0f) : 1.0f;
+        return solve(w, vs_, w.attribute(kappa_v_), warm, true, dt, 1.0f / dt, w.def.solver.max_divergence_error * rho0 / dt,
                      1, std::max(1, w.def.solver.max_iterations),
                      [&](size_t i) { return neighbor_count_[i] < min_neighbors_ ? kNoSource : density_rate(w, i, v); },
                      error);
