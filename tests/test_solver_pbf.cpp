@@ -8,18 +8,24 @@ namespace {
 
 using namespace rivulet_solver_cases;
 
-// PBF is a position-level Jacobi solver without warm start: at 0.1% a 40-layer column takes ~60 iterations
-// per step; the tank is judged at 1%, its usual operating point (Macklin & Mueller use 2 to 4 iterations).
+// PBF is a position-level Jacobi solver without warm start: at 0.1% a 40-layer column takes more than 100
+// iterations per step; the tank is judged at 1%, its usual operating point (Macklin & Mueller use 2 to 4
+// iterations), where it takes 16.
 TEST(SolverPbf, HydrostaticTankDensityAtRest) { hydrostatic_case("pbf", 0.01); }
-// DISABLED (issue 4 open): the pressure PBF reports (from its Lagrange multipliers) is off by up to ~12% of
-// rho0 g H. Run with --gtest_also_run_disabled_tests.
+// DISABLED (issue 4 open): the time-averaged layer pressure is 0.7% (top) to 4.3% (floor layers) of rho0 g H
+// above rho0 g (H - y) (2% asked). Most of it is the 1% compression this tank runs at: the column is 2% short
+// (H = 0.196 m for 0.2 m of water), so rho0 g (H - y) misses ~2% of the weight at the floor; at
+// solver.max_density_error 0.3% the compression part goes (0.1% to 1% in the upper half) but the floor layers
+// alternate +7% / -3% (the checkerboard the SPH gradient cannot see, as in PCISPH/IISPH), and at 0.1% the
+// solver needs more than 100 iterations per step. Before the projected solver (see pbf_macklin2013.cpp) the
+// pressure swung from 0.25 to 2 times hydrostatic between steps. Run with --gtest_also_run_disabled_tests.
 TEST(SolverPbf, DISABLED_HydrostaticTankPressureProfile) { hydrostatic_case("pbf", 0.01, true); }
 TEST(SolverPbf, DamBreak2DMatchesMartinMoyce1952) { dam_break_2d_case("pbf"); }
 TEST(SolverPbf, DamBreak3DNoLeakNoExplosion) { dam_break_3d_case("pbf"); }
 TEST(SolverPbf, ClosedTankNeverGainsEnergy) { energy_case("pbf"); }
 TEST(SolverPbf, NoLeakageNoExplosion2DWithObstacle) { obstacle_2d_case("pbf"); }
-// DISABLED (issue 4 open): with few iterations PBF blows up (a single particle compressed past
-// solver.blowup_density_error) instead of converging gradually. Run with --gtest_also_run_disabled_tests.
-TEST(SolverPbf, DISABLED_MoreIterationsLowerTheDensityError) { convergence_case("pbf"); }
+// From the 2D dam break at t = 0.12 s: 0.110% (1 iteration), 0.110%, 0.107%, 0.102%, 0.0998% (36 iterations used
+// of 81).
+TEST(SolverPbf, MoreIterationsLowerTheDensityError) { convergence_case("pbf"); }
 
 }  // namespace

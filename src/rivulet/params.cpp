@@ -267,6 +267,10 @@ std::vector<ParamDecl> make_simulation_parameters() {
     p.push_back(real<D>("solver.blowup_density_error", "1", 0, 10, true,
                         "A density error above this fraction of rest density stops the run as exploded.", true,
                         [](auto& d) -> auto& { return d.solver.blowup_density_error; }));
+    p.push_back(real<D>("solver.pbf.vorticity_confinement", "m/s", 0, 10, false,
+                        "PBF vorticity confinement strength eps_v (Macklin & Mueller 2013): v += dt eps_v (N x omega) "
+                        "puts back the rotation the position projection damps; 0 turns it off.",
+                        true, [](auto& d) -> auto& { return d.solver.pbf.vorticity_confinement; }));
     p.push_back(real<D>("start_time", "s", 0, 1e6, false, "Simulated time of the initial state.", false,
                         [](auto& d) -> auto& { return d.start_time; }));
     p.push_back(real<D>("end_time", "s", 0, 1e6, false, "Simulated time at which a run stops.", false,

@@ -69,6 +69,11 @@ struct FluidDef {
     double surface_tension = 0.0;  ///< Surface tension coefficient (Akinci et al. 2013), 0 = off.
 };
 
+/// Settings of position based fluids (solver.name = "pbf").
+struct PbfDef {
+    double vorticity_confinement = 0.03;  ///< Vorticity confinement strength eps_v (m/s) of Macklin & Mueller (2013), 0 = off.
+};
+
 /// Pressure solver and time stepping.
 struct SolverDef {
     std::string name = "wcsph";         ///< Registered solver name (see solver_names()).
@@ -80,6 +85,7 @@ struct SolverDef {
     int min_iterations = 2;             ///< Iterative solvers: minimum iterations per step.
     int max_iterations = 100;           ///< Iterative solvers: maximum iterations per step.
     double blowup_density_error = 0.3;  ///< A density error above this (fraction) stops the run as exploded.
+    PbfDef pbf;                         ///< Position based fluids settings.
 };
 
 /// Output requested by the scene (used by the CLI; the core ignores it).

@@ -3,42 +3,57 @@
 //
 // One step:
 //   1. rho_i at the current positions, non-pressure accelerations a_i (gravity, the scene's viscosity,
-//      surface tension, the user force), dt from the CFL condition on particle speed.
-//   2. Prediction: v_i += dt a_i, x*_i = x_i + dt v_i; re-sort and search neighbours at x*.
-//   3. Solver iterations until mean(max(rho_i/rho0 - 1, 0)) <= solver.max_density_error (between
-//      solver.min_iterations and solver.max_iterations):
-//          C_i = max(rho_i / rho0 - 1, 0)                                             (eq. 1)
-//          lambda_i = -C_i / (sum_k |grad_k C_i|^2 + eps)                              (eq. 9, 11)
-//          dx_i = 1/rho0 [ sum_j m (lambda_i + lambda_j + s_corr,ij) grad W_ij
-//                          + sum_b rho0 V_b (2 lambda_i + s_corr,ib) grad W_ib ]       (eq. 12, 14)
-//          s_corr = -k (W(r) / W(dq))^n                                               (eq. 13)
-//          x*_i += dx_i
+//      surface tension, the user force, the walls' hydrostatic pressure), dt from the CFL condition on
+//      particle speed.
+//   2. Prediction: v_i += dt a_i, x*_i = x_i + dt v_i; re-sort and list the neighbours at x*.
+//   3. Solver iterations until the mean complementarity residual (below) is at most
+//      solver.max_density_error (between solver.min_iterations and solver.max_iterations):
+//          C_i = rho_i / rho0 - 1                                                    (eq. 1)
+//          lambda_i <- min(lambda_i - omega C_i / (sum_k |grad_k C_i|^2 + eps), 0)    (eq. 9, 11)
+//          dx_i = 1/rho0 [ sum_j m (dl_i + dl_j) grad W_ij + sum_b rho0 V_b 2 dl_i grad W_ib ]  (eq. 12)
+//          x*_i += dx_i,   dl = the change of lambda in this iteration
 //   4. v_i = (x*_i - x_i) / dt, then vorticity confinement (eq. 15, 16)
 //          omega_i = sum_j V_j (v_i - v_j) x grad W_ij,  eta_i = grad |omega|_i,  N = eta / |eta|,
-//          v_i += dt eps_v (N x omega_i)
+//          v_i += dt eps_v (N x omega_i),  eps_v = solver.pbf.vorticity_confinement (m/s),
 //      and XSPH viscosity (eq. 17), v_i += c sum_j V_j (v_j - v_i) W_ij, with c = fluid.viscosity.xsph
 //      (the paper uses 0.01; 0 turns it off). x_i = x*_i.
 //
-// Choices where the paper leaves the scale open or where Rivulet's conventions differ:
+// Choices where the paper leaves the scale open or where Rivulet's conventions differ, each measured on
+// the hydrostatic tank (40 x 40 particles, solver.max_density_error 1%) and the 2D dam break of the tests:
 // - Kernel: the scene's kernel for W and grad W (the paper uses poly6 and spiky); the paper's h is the
-//   support radius, Rivulet's H, so dq = 0.2 H (in Rivulet's smoothing length h = H/2, dq = 0.4 h).
-// - Units: lambda has the unit of C / |grad C|^2, m^2, so the paper's dimensionless s_corr and eps only
-//   make sense in its own length unit. Here both are expressed through S0 = sum_j |m grad W_ij / rho0|^2
-//   of a particle in the rest lattice: eps = 0.01 S0 (1% relaxation in the bulk, and a finite lambda for
-//   isolated particles), s_corr = -k (W/W(dq))^n / S0, i.e. the lambda a compression of k (W/W(dq))^n would
-//   get. With k = 0.1 and n = 4 this is 0.1% at the lattice spacing (negligible) and 10% at r = dq, where
-//   it keeps particle pairs from clumping.
-// - The constraint is clamped at C >= 0 (compression only), like the density error Rivulet reports: the
-//   paper's two-sided C makes free-surface particles, whose neighbourhood is truncated (C ~ -0.4), pull
-//   their neighbours in; with the clamp the artificial pressure only has to prevent clumping.
+//   support radius, Rivulet's H.
+// - Units: lambda has the unit of C / |grad C|^2, m^D, so the paper's dimensionless
+//   eps only makes sense in its own length unit. Here eps = 0.01 S0 with S0 = sum_j |m grad W_ij / rho0|^2
+//   of a particle in the rest lattice (1% constraint force mixing in the bulk, and a finite lambda for
+//   isolated particles).
+// - Projected, relaxed Jacobi on the accumulated multiplier instead of the paper's lambda from scratch in
+//   every iteration: lambda_i is the sum of the iteration's increments, kept <= 0 (the fluid pushes, never
+//   pulls), so a region that an iteration pushed too far apart (C_i < 0 under lambda_i < 0) is pulled back,
+//   and the solver stops on the complementarity residual, mean(|C_i| where lambda_i < 0, max(C_i, 0) where
+//   lambda_i = 0), not on the compression alone. The reported error is mean(max(C_i, 0)). omega = 0.5: at
+//   omega = 1 the signed iteration blew the tank up; the paper's one-sided lambda = -max(C, 0) / (...)
+//   left the Jacobi overshoot in the velocities, so the pressure of a tank at rest swung between 0.25 and
+//   2 times hydrostatic from step to step (the iteration count alternating between 2 and 16).
+// - No artificial pressure s_corr (eq. 13). With lambda <= 0 there is no tension, hence no tensile
+//   instability for it to cure, and it is not a small term: applied in every iteration it is a pressure
+//   that grows with the iteration count (the tank's pressure 10% of rho0 g H low at 100 iterations), and
+//   applied once per step it still put the tank's pressure 7% of rho0 g H above hydrostatic; the dam breaks
+//   and the obstacle case show no clumping without it.
+// - No warm start: lambda is a position correction, so re-applying last step's (in full or in half) re-
+//   applies the impulse that stopped last step's motion and made the tank bounce (mean vertical speed up to
+//   0.35 m/s with the full multiplier).
+// - Neighbours are listed once per step at the predicted positions (distances and kernels are recomputed
+//   from the current positions in every iteration); a pair that enters the support during the iterations
+//   is seen from the next step on, as in the other iterative solvers, whose lists are fixed per step.
 // - Boundaries are Akinci et al. (2012) particles: rho0 V_b W_ib in the density, rho0 V_b grad W_ib in
 //   grad_i C_i, and the mirrored lambda (lambda_b = lambda_i, hence 2 lambda_i) in the correction, the
 //   position-level form of the pressure mirroring of the other solvers. The consistent diagonal is
 //   |grad_k C_i|^2 -> (g_f + 2 g_b) . (g_f + g_b) / rho0^2 for k = i. The hydrostatic part of the wall
-//   pressure, p_b - p_i = rho0 g . (x_b - x_i) where positive, enters as an acceleration in step 1.
-// - Vorticity confinement strength eps_v = 0.1 sqrt(|g| H) (m/s): the paper leaves it to the user; this
-//   scales it with the only velocity the discretisation and gravity define. No gravity: off.
-// - Displayed pressure: dx = -dt^2 grad p / rho gives p_i = -rho_i^2 / (rho0 dt^2) sum_iterations lambda_i.
+//   pressure, p_b - p_i = rho0 g . (x_b - x_i) where positive, enters as an acceleration in step 1, as in
+//   dfsph_bender2015.cpp.
+// - Pressure: the correction is the symplectic step of the SPH pressure force, dx_i = -dt^2 sum_j m
+//   (p_i / rho_i^2 + p_j / rho_j^2) grad W_ij, so p_i = -rho_i^2 lambda_i / (rho0 dt^2) with the step's
+//   accumulated lambda_i.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -51,11 +66,8 @@ namespace rivulet {
 
 namespace {
 
-constexpr float kCorrK = 0.1f;          // s_corr coefficient k (paper: 0.1)
-constexpr int kCorrN = 4;               // s_corr exponent n (paper: 4)
-constexpr float kCorrDq = 0.2f;         // dq / support radius (paper: 0.1 to 0.3)
-constexpr float kRelaxation = 0.01f;    // eps / S0
-constexpr float kVorticity = 0.1f;      // eps_v / sqrt(|g| H)
+constexpr float kCfm = 0.01f;           // eps / S0 (constraint force mixing)
+constexpr float kRelaxation = 0.5f;     // Jacobi relaxation omega of the multiplier update
 
 template <int D>
 class Pbf final : public PressureSolver<D> {
@@ -97,26 +109,32 @@ public:
             for (size_t i = b; i < e; ++i) {
                 x_pred_[i] = w.fluid.x[i];
                 v_pred_[i] = w.fluid.v[i];
-                lambda_sum_[i] = 0.0f;
+                lambda_[i] = 0.0f;
             }
         });
+        build_lists(w);
 
         set_constants(w);
         const int min_iterations = std::max(0, w.def.solver.min_iterations);
         const int max_iterations = std::max(min_iterations, w.def.solver.max_iterations);
         const double tolerance = w.def.solver.max_density_error;
         int it = 0;
-        double error = evaluate(w);
-        while (it < max_iterations && (it < min_iterations || error > tolerance)) {
+        double residual = 0.0;
+        double error = evaluate(w, residual);
+        while (it < max_iterations && (it < min_iterations || residual > tolerance)) {
             correct(w, fdt);
-            error = evaluate(w);
+            error = evaluate(w, residual);
             ++it;
         }
+        // The last evaluation's increment was not applied: take it back.
+        parallel_for(*w.jobs, n, 4 * kGrain, [&](size_t b, size_t e) {
+            for (size_t i = b; i < e; ++i) lambda_[i] -= increment_[i];
+        });
         vorticity_and_xsph(w, fdt);
 
         const float p_scale = -1.0f / (w.c.rest_density * fdt * fdt);
         parallel_for(*w.jobs, n, 4 * kGrain, [&](size_t b, size_t e) {
-            for (size_t i = b; i < e; ++i) w.fluid.p[i] = p_scale * w.fluid.rho[i] * w.fluid.rho[i] * lambda_sum_[i];
+            for (size_t i = b; i < e; ++i) w.fluid.p[i] = p_scale * w.fluid.rho[i] * w.fluid.rho[i] * lambda_[i];
         });
         this->report_ = SolverReport{it, 0, error};
 
@@ -142,15 +160,63 @@ public:
 private:
     void resize(size_t n) {
         lambda_.resize(n);
-        lambda_sum_.resize(n);
+        increment_.resize(n);
+        fluid_end_.resize(n);
+        boundary_end_.resize(n);
+        lists_.resize(chunk_count(n, kGrain));
         dx_.resize(n);
         x_pred_.resize(n);
         v_pred_.resize(n);
         omega_.resize(n);
         partial_.resize(chunk_count(n, kGrain));
+        partial_res_.resize(chunk_count(n, kGrain));
     }
 
-    // S0, eps, W(dq) and the vorticity strength for the current constants.
+    // Fluid (self included) and boundary neighbours of every particle at the current positions, per kGrain
+    // chunk (one parallel pass, no atomics; buffers keep their capacity from step to step).
+    void build_lists(const World<D>& w) {
+        parallel_for(*w.jobs, w.fluid.size(), kGrain, [&](size_t b, size_t e) {
+            Lists& l = lists_[b / kGrain];
+            l.fluid.clear();
+            l.boundary.clear();
+            for (size_t i = b; i < e; ++i) {
+                w.for_each_fluid_neighbor(w.fluid.x[i], [&](uint32_t j, const Vec<D>&, float) { l.fluid.push_back(j); });
+                fluid_end_[i] = static_cast<uint32_t>(l.fluid.size());
+                w.for_each_boundary_neighbor(w.fluid.x[i], [&](uint32_t k, const Vec<D>&, float) { l.boundary.push_back(k); });
+                boundary_end_[i] = static_cast<uint32_t>(l.boundary.size());
+            }
+        });
+    }
+
+    // f(j, x_i - x_j, r^2) for the listed fluid neighbours j of i still within the support.
+    template <class F>
+    void for_listed_fluid(const World<D>& w, size_t i, F&& f) const {
+        const Lists& l = lists_[i / kGrain];
+        const float H2 = w.c.H * w.c.H;
+        const Vec<D> xi = w.fluid.x[i];
+        for (uint32_t k = i % kGrain == 0 ? 0u : fluid_end_[i - 1], end = fluid_end_[i]; k < end; ++k) {
+            const uint32_t j = l.fluid[k];
+            const Vec<D> xij = xi - w.fluid.x[j];
+            const float r2 = length_squared(xij);
+            if (r2 < H2) f(j, xij, r2);
+        }
+    }
+
+    // f(b, x_i - x_b, r^2) for the listed boundary neighbours b of i still within the support.
+    template <class F>
+    void for_listed_boundary(const World<D>& w, size_t i, F&& f) const {
+        const Lists& l = lists_[i / kGrain];
+        const float H2 = w.c.H * w.c.H;
+        const Vec<D> xi = w.fluid.x[i];
+        for (uint32_t k = i % kGrain == 0 ? 0u : boundary_end_[i - 1], end = boundary_end_[i]; k < end; ++k) {
+            const uint32_t j = l.boundary[k];
+            const Vec<D> xij = xi - w.boundary.x[j];
+            const float r2 = length_squared(xij);
+            if (r2 < H2) f(j, xij, r2);
+        }
+    }
+
+    // S0, eps and the vorticity strength for the current constants.
     void set_constants(const World<D>& w) {
         const Kernel<D>& W = w.c.kernel;
         const float m = w.c.mass, rho0 = w.c.rest_density;
@@ -166,17 +232,8 @@ private:
                     if (r > 0.0f && r < w.c.H) s0 += length_squared(W.gradient(xij, r) * (m / rho0));
                 }
         s0_ = s0;
-        eps_ = kRelaxation * s0;
-        inv_w_dq_ = 1.0f / W.value(kCorrDq * w.c.H);
-        const float g = length(w.c.gravity);
-        vorticity_ = kVorticity * std::sqrt(g * w.c.H);
-    }
-
-    float s_corr(float wij) const {
-        float q = wij * inv_w_dq_;
-        float qn = 1.0f;
-        for (int k = 0; k < kCorrN; ++k) qn *= q;
-        return -kCorrK * qn / s0_;
+        eps_ = kCfm * s0;
+        vorticity_ = static_cast<float>(w.def.solver.pbf.vorticity_confinement);
     }
 
     // a_i += -(rho0 / rho_i^2) sum_b V_b max(rho0 g . (x_b - x_i), 0) grad W_ib: the wall's hydrostatic
@@ -200,61 +257,69 @@ private:
         });
     }
 
-    // rho_i and lambda_i at the current positions; returns the mean clamped compression.
-    double evaluate(World<D>& w) {
+    // rho_i at the current positions and the projected Jacobi update of the accumulated multiplier,
+    //     lambda_i <- min(lambda_i - C_i / (sum_k |grad_k C_i|^2 + eps), 0),   C_i = rho_i / rho0 - 1,
+    // with the increment kept in increment_ for the next correction. Returns the mean compression
+    // max(C_i, 0); `residual` is the mean complementarity residual (|C_i| where lambda_i < 0 after the update,
+    // max(C_i, 0) where lambda_i = 0).
+    double evaluate(World<D>& w, double& residual) {
         const Kernel<D>& W = w.c.kernel;
         const float m = w.c.mass, rho0 = w.c.rest_density, inv_rho0 = 1.0f / rho0;
+        std::vector<float>& lambda = lambda_;
         parallel_for(*w.jobs, w.fluid.size(), kGrain, [&](size_t b, size_t e) {
-            double sum = 0.0;
+            double sum = 0.0, res = 0.0;
             for (size_t i = b; i < e; ++i) {
-                const Vec<D> xi = w.fluid.x[i];
                 float fluid_sum = 0.0f, boundary_sum = 0.0f, sq = 0.0f;
                 Vec<D> gf{}, gb{};
-                w.for_each_fluid_neighbor(xi, [&](uint32_t, const Vec<D>& xij, float r2) {
+                for_listed_fluid(w, i, [&](uint32_t, const Vec<D>& xij, float r2) {
                     const float r = std::sqrt(r2);
                     fluid_sum += W.value(r);
                     const Vec<D> g = W.gradient(xij, r) * (m * inv_rho0);
                     gf += g;
                     sq += length_squared(g);
                 });
-                w.for_each_boundary_neighbor(xi, [&](uint32_t k, const Vec<D>& xik, float r2) {
+                for_listed_boundary(w, i, [&](uint32_t k, const Vec<D>& xik, float r2) {
                     const float r = std::sqrt(r2);
                     boundary_sum += w.boundary.volume[k] * W.value(r);
                     gb += W.gradient(xik, r) * w.boundary.volume[k];
                 });
                 const float rho = m * fluid_sum + rho0 * boundary_sum;
                 w.fluid.rho[i] = rho;
-                const float c = std::max(rho * inv_rho0 - 1.0f, 0.0f);
+                const float c = rho * inv_rho0 - 1.0f;
                 const float denom = std::max(dot(gf + gb * 2.0f, gf + gb), 0.0f) + sq + eps_;
-                lambda_[i] = -c / denom;
-                sum += c;
+                const float target = std::min(lambda[i] - kRelaxation * c / denom, 0.0f);
+                increment_[i] = target - lambda[i];
+                lambda[i] = target;
+                sum += std::max(c, 0.0f);
+                res += target < 0.0f ? std::abs(c) : std::max(c, 0.0f);
             }
             partial_[b / kGrain] = sum;
+            partial_res_[b / kGrain] = res;
         });
-        double s = 0.0;
+        const double count = static_cast<double>(std::max<size_t>(w.fluid.size(), 1));
+        double s = 0.0, r = 0.0;
         for (double p : partial_) s += p;
-        return w.fluid.size() ? s / static_cast<double>(w.fluid.size()) : 0.0;
+        for (double p : partial_res_) r += p;
+        residual = r / count;
+        return s / count;
     }
 
-    // One Jacobi position correction with the lambdas of the last evaluation.
+    // One Jacobi position correction with the multiplier increments in increment_.
     void correct(World<D>& w, float dt) {
         const Kernel<D>& W = w.c.kernel;
         const float m = w.c.mass, inv_rho0 = 1.0f / w.c.rest_density;
         parallel_for(*w.jobs, w.fluid.size(), kGrain, [&](size_t b, size_t e) {
             for (size_t i = b; i < e; ++i) {
-                const Vec<D> xi = w.fluid.x[i];
-                const float li = lambda_[i];
+                const float li = increment_[i];
                 Vec<D> d{};
-                w.for_each_fluid_neighbor(xi, [&](uint32_t j, const Vec<D>& xij, float r2) {
-                    if (r2 <= 0.0f) return;
-                    const float r = std::sqrt(r2);
-                    d += W.gradient(xij, r) * (m * inv_rho0 * (li + lambda_[j] + s_corr(W.value(r))));
+                for_listed_fluid(w, i, [&](uint32_t j, const Vec<D>& xij, float r2) {
+                    const float sum = li + increment_[j];
+                    if (r2 > 0.0f && sum != 0.0f) d += W.gradient(xij, std::sqrt(r2)) * (m * inv_rho0 * sum);
                 });
-                w.for_each_boundary_neighbor(xi, [&](uint32_t k, const Vec<D>& xik, float r2) {
-                    if (r2 <= 0.0f) return;
-                    const float r = std::sqrt(r2);
-                    d += W.gradient(xik, r) * (w.boundary.volume[k] * (2.0f * li + s_corr(W.value(r))));
-                });
+                if (li != 0.0f)
+                    for_listed_boundary(w, i, [&](uint32_t k, const Vec<D>& xik, float r2) {
+                        if (r2 > 0.0f) d += W.gradient(xik, std::sqrt(r2)) * (w.boundary.volume[k] * 2.0f * li);
+                    });
                 dx_[i] = d;
             }
         });
@@ -263,7 +328,6 @@ private:
             for (size_t i = b; i < e; ++i) {
                 w.fluid.x[i] += dx_[i];
                 w.fluid.v[i] += dx_[i] * inv_dt;  // v = (x* - x) / dt, kept up to date
-                lambda_sum_[i] += lambda_[i];
             }
         });
     }
@@ -337,12 +401,18 @@ private:
         return f;
     }
 
-    std::vector<float> lambda_, lambda_sum_;    // lambda of the last evaluation, and its sum over iterations
+    struct Lists {
+        std::vector<uint32_t> fluid, boundary;
+    };
+    std::vector<Lists> lists_;                  // per-chunk neighbour indices at the predicted positions
+    std::vector<uint32_t> fluid_end_, boundary_end_;  // end of particle i's entries in its chunk's lists
+    std::vector<float> lambda_;                 // accumulated multiplier lambda_i of the step (m^D)
+    std::vector<float> increment_;              // multiplier increment of the current iteration (m^D)
     std::vector<Vec<D>> dx_;                    // position correction (also the final velocity change)
     std::vector<Vec<D>> x_pred_, v_pred_;       // predicted state, to undo a failed step
     std::vector<Vec<3>> omega_;                 // vorticity (1/s)
-    std::vector<double> partial_;               // per-chunk error sums
-    float s0_ = 1.0f, eps_ = 0.0f, inv_w_dq_ = 1.0f, vorticity_ = 0.0f;
+    std::vector<double> partial_, partial_res_; // per-chunk compression and residual sums
+    float s0_ = 1.0f, eps_ = 0.0f, vorticity_ = 0.0f;  // S0 (1/m^2 in 2D), eps (same unit), eps_v (m/s)
 };
 
 template <int D>
@@ -352,7 +422,7 @@ std::unique_ptr<PressureSolver<D>> make(World<D>&) { return std::make_unique<Pbf
 
 /// Registry entry for position based fluids.
 SolverEntry pbf_solver_entry() {
-    return {"pbf", "position based fluids: density constraint, artificial pressure, vorticity confinement (Macklin & Mueller 2013)",
+    return {"pbf", "position based fluids: density constraint, vorticity confinement (Macklin & Mueller 2013)",
             &make<2>, &make<3>};
 }
 
