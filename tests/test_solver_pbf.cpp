@@ -12,13 +12,13 @@ using namespace rivulet_solver_cases;
 // iterations per step; the tank is judged at 1%, its usual operating point (Macklin & Mueller use 2 to 4
 // iterations), where it takes 16.
 TEST(SolverPbf, HydrostaticTankDensityAtRest) { hydrostatic_case("pbf", 0.01); }
-// DISABLED (issue 4 open): the time-averaged layer pressure is 0.7% (top) to 4.3% (floor layers) of rho0 g H
-// above rho0 g (H - y) (2% asked). Most of it is the 1% compression this tank runs at: the column is 2% short
-// (H = 0.196 m for 0.2 m of water), so rho0 g (H - y) misses ~2% of the weight at the floor; at
-// solver.max_density_error 0.3% the compression part goes (0.1% to 1% in the upper half) but the floor layers
-// alternate +7% / -3% (the checkerboard the SPH gradient cannot see, as in PCISPH/IISPH), and at 0.1% the
-// solver needs more than 100 iterations per step. Before the projected solver (see pbf_macklin2013.cpp) the
-// pressure swung from 0.25 to 2 times hydrostatic between steps. Run with --gtest_also_run_disabled_tests.
+// DISABLED (issue 4 open): the time-averaged layer pressure is +0.7% (top) to +4.3% (floor layers) of rho0 g H
+// off rho0 g (H - y), 2% asked; before the projected solver of pbf_macklin2013.cpp it was within 1.5% above the
+// floor and 3.0% in the floor layer, with single steps between 0.25 and 2 times hydrostatic (now steady). The
+// 1% compression the tank runs at shortens the column (H = 0.196 m for 0.2 m of water) and explains about 2%
+// at the floor; at solver.max_density_error 0.3% the upper half is +0.4% to +1.1% but the floor layers
+// alternate +7% / -3% (the layer checkerboard the SPH gradient does not see), and at 0.1% the solver needs
+// more than 100 iterations per step. Run with --gtest_also_run_disabled_tests.
 TEST(SolverPbf, DISABLED_HydrostaticTankPressureProfile) { hydrostatic_case("pbf", 0.01, true); }
 TEST(SolverPbf, DamBreak2DMatchesMartinMoyce1952) { dam_break_2d_case("pbf"); }
 TEST(SolverPbf, DamBreak3DNoLeakNoExplosion) { dam_break_3d_case("pbf"); }
