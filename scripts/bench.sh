@@ -12,6 +12,7 @@
 #   SKIP_CALLGRIND=1 bash scripts/bench.sh            # wall times only
 #   SIZES="10000" SCALING_MAX=0 REPEATS=1 bash scripts/bench.sh   # a quick check of the harness
 #   RESULTS=/tmp/r.jsonl REPORT_ONLY=1 bash scripts/bench.sh   # rewrite the docs from earlier results
+#   SERIES="dfsph" bash scripts/bench.sh              # rerun one series, keep the others' earlier results
 set -euo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"
 build="${BUILD:-build}"
@@ -60,8 +61,27 @@ run() {
   done
 }
 
+series_wanted="${SERIES:-threads scaling dfsph callgrind}"
+want() { [[ " $series_wanted " == *" $1 "* ]]; }
 if [ -z "${REPORT_ONLY:-}" ]; then
-  : > "$results"
+  # Keep the earlier results of the series not rerun (threads3d/threads2d lines belong to "threads" and
+  # "scaling", which share them).
+  if [ -f "$results" ] && [ -n "${SERIES:-}" ]; then
+    keep="$("$python" -c "
+import json, sys
+wanted = sys.argv[2].split()
+own = {'threads3d': ('threads', 'scaling'), 'threads2d': ('threads',), 'dfsph': ('dfsph',), 'callgrind': ('callgrind',)}
+for line in open(sys.argv[1]):
+    d = json.loads(line)
+    if not any(s in wanted for s in own.get(d.get('series'), ())):
+        sys.stdout.write(line)
+" "$results" "$series_wanted")"
+    printf '%s\n' "$keep" | sed '/^$/d' > "$results"
+  else
+    : > "$results"
+  fi
+fi
+if [ -z "${REPORT_ONLY:-}" ] && want threads; then
   # Thread series, 3D and 2D WCSPH dam break at ~10k, 40k, 160k.
   for n in $sizes; do
     s3="$(spacing 3 $n)"; s2="$(spacing 2 $n)"; st="$(steps_for $n)"
@@ -70,16 +90,24 @@ if [ -z "${REPORT_ONLY:-}" ]; then
       run threads2d "$n" dam_break_2d "$t" "$st" 2 --set "particle_spacing=$s2"
     done
   done
+fi
+if [ -z "${REPORT_ONLY:-}" ] && want scaling; then
   # Scaling series beyond 160k (3D, 2 threads); the points up to 160k come from the thread series.
   for n in 400000 1000000; do
     if [ "$n" -gt "$scaling_max" ]; then continue; fi
     run threads3d "$n" dam_break_3d 2 "$(steps_for $n)" 1 --set "particle_spacing=$(spacing 3 $n)"
   done
-  # DFSPH against SPlisHSPlasH (issue 5): ~7k particles, support 2 spacings, 0.05% density error.
+fi
+if [ -z "${REPORT_ONLY:-}" ] && want dfsph; then
+  # DFSPH against SPlisHSPlasH (issue 5): ~7k particles, support 2 spacings, 0.05% density error. Their
+  # figures average a 3 s run; ours time 1500 steps after 100 (t ~ 0.15 s to ~2 s: collapse, surge,
+  # impact on the far wall and the run-up), not just the first steps from rest.
   for t in 1 2; do
-    run dfsph 7000 dam_break_3d "$t" 30 5 --set particle_spacing=0.0097 --set solver.name=dfsph \
+    run dfsph 7000 dam_break_3d "$t" 1500 100 --set particle_spacing=0.0097 --set solver.name=dfsph \
         --set solver.max_density_error=0.0005
   done
+fi
+if [ -z "${REPORT_ONLY:-}" ] && want callgrind; then
   # Instruction count (repeatable on a noisy machine): only the steps are counted.
   if [ -z "${SKIP_CALLGRIND:-}" ] && command -v valgrind >/dev/null; then
     for solver in wcsph dfsph; do

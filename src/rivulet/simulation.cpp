@@ -85,7 +85,7 @@ public:
     double support_radius() const override { return world_.c.H; }
     size_t fluid_count() const override { return world_.fluid.size(); }
     size_t boundary_count() const override { return world_.boundary.size(); }
-    size_t memory_bytes() const override { return world_.memory_bytes(); }
+    size_t memory_bytes() const override { return world_.memory_bytes() + solver_->memory_bytes(); }
     const float* positions() const override { return reinterpret_cast<const float*>(world_.fluid.x.data()); }
     const float* velocities() const override { return reinterpret_cast<const float*>(world_.fluid.v.data()); }
     const float* densities() const override { return world_.fluid.rho.data(); }

@@ -53,69 +53,12 @@
 #include <memory>
 #include <vector>
 
+#include "solvers/neighbor_list.h"
 #include "solvers/pressure_solver.h"
 
 namespace rivulet {
 
 namespace {
-
-// Per-step neighbour lists with grad_i W_ij at the step's positions (the solves sweep the neighbourhoods
-// 2 to 40 times with the positions fixed). The fluid neighbours come from the list World::compute_density
-// recorded (one grid query per particle and step, shared with the viscosity pass); the boundary neighbours
-// from the boundary grid. One buffer per kGrain chunk, so the build is one parallel pass without atomics
-// and buffers keep their capacity from step to step.
-template <int D>
-class CachedNeighbors {
-public:
-    struct Pair {
-        uint32_t j;
-        Vec<D> grad;
-    };
-    /// Records the neighbours of every fluid particle; needs World::compute_density() of this step.
-    void build(World<D>& w) {
-        const size_t n = w.fluid.size();
-        chunks_.resize(chunk_count(n, kGrain));
-        fluid_.resize(2 * n);
-        boundary_.resize(2 * n);
-        const Kernel<D>& W = w.c.kernel;
-        parallel_for(*w.jobs, n, kGrain, [&](size_t b, size_t e) {
-            Chunk& ch = chunks_[b / kGrain];
-            ch.fluid.clear();
-            ch.boundary.clear();
-            for (size_t i = b; i < e; ++i) {
-                fluid_[2 * i] = static_cast<uint32_t>(ch.fluid.size());
-                boundary_[2 * i] = static_cast<uint32_t>(ch.boundary.size());
-                w.for_each_listed_fluid_neighbor(i, [&](uint32_t j, const Vec<D>& xij, float r2) {
-                    if (r2 > 0.0f) ch.fluid.push_back({j, W.gradient(xij, std::sqrt(r2))});
-                });
-                w.for_each_boundary_neighbor(w.fluid.x[i], [&](uint32_t k, const Vec<D>& xik, float r2) {
-                    if (r2 > 0.0f) ch.boundary.push_back({k, W.gradient(xik, std::sqrt(r2))});
-                });
-                fluid_[2 * i + 1] = static_cast<uint32_t>(ch.fluid.size());
-                boundary_[2 * i + 1] = static_cast<uint32_t>(ch.boundary.size());
-            }
-        });
-    }
-    /// f(j, grad_i W_ij) for every fluid neighbour j != i.
-    template <class F>
-    void for_fluid(size_t i, F&& f) const {
-        const Chunk& ch = chunks_[i / kGrain];
-        for (uint32_t k = fluid_[2 * i], end = fluid_[2 * i + 1]; k < end; ++k) f(ch.fluid[k].j, ch.fluid[k].grad);
-    }
-    /// f(b, grad_i W_ib) for every boundary neighbour b.
-    template <class F>
-    void for_boundary(size_t i, F&& f) const {
-        const Chunk& ch = chunks_[i / kGrain];
-        for (uint32_t k = boundary_[2 * i], end = boundary_[2 * i + 1]; k < end; ++k) f(ch.boundary[k].j, ch.boundary[k].grad);
-    }
-
-private:
-    struct Chunk {
-        std::vector<Pair> fluid, boundary;
-    };
-    std::vector<Chunk> chunks_;
-    std::vector<uint32_t> fluid_, boundary_;  // [begin, end) of particle i's entries in its chunk's buffer
-};
 
 // Marks a particle whose kappa is set to zero instead of being solved for.
 constexpr float kNoSource = -3.0e38f;
@@ -140,8 +83,7 @@ public:
         const size_t n = w.fluid.size();
         resize(n);
         w.sort_particles();
-        w.compute_density();  // rho_i and the fluid neighbour lists
-        neighbors_.build(w);
+        neighbors_.build(w);  // rho_i, the world's neighbour lists and the gradients
         double avg = 0.0, max = 0.0;
         density_error(w, avg, max);
         if (max > w.def.solver.blowup_density_error) {
@@ -176,6 +118,10 @@ public:
         });
         this->report_ = SolverReport{iterations, div_iterations, reached};
         return integrate_step(w, dt);
+    }
+
+    size_t memory_bytes() const override {
+        return neighbors_.memory_bytes() + vector_bytes(alpha_, gb_, wall_hydro_, neighbor_count_, dk_, vs_, partial_, partial_res_);
     }
 
 private:
@@ -401,7 +347,7 @@ private:
     }
 
     size_t kappa_, kappa_v_;            // attribute indices: accumulated kappa and kappa^v (m^2/s^2)
-    CachedNeighbors<D> neighbors_;      // neighbours and grad W at the step's positions
+    NeighborList<D> neighbors_;         // neighbours and grad W at the step's positions
     std::vector<float> alpha_;          // DFSPH factor (m^5/kg in 3D)
     std::vector<Vec<D>> gb_;            // sum_b rho0 V_b grad W_ib
     std::vector<Vec<D>> wall_hydro_;    // acceleration from the hydrostatic part of the wall pressure (m/s^2)

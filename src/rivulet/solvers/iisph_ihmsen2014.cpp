@@ -182,6 +182,11 @@ public:
         return integrate_step(w, dt);
     }
 
+    size_t memory_bytes() const override {
+        return neighbors_.memory_bytes() +
+               vector_bytes(d_ii_, v_adv_, S_, boundary_grad_, a_ii_, b_, p_next_, err_sum_, residual_sum_);
+    }
+
 private:
     size_t previous_pressure_;  // World attribute: last step's pressure (Pa), for the warm start
     NeighborList<D> neighbors_;

@@ -1,4 +1,4 @@
-// Cached neighbour lists for the iterative pressure solvers (PCISPH, IISPH, ...). The grid query of
+// Cached neighbour lists for the iterative pressure solvers (PCISPH, IISPH, DFSPH). The grid query of
 // World::for_each_fluid_neighbor visits 3^D cells, i.e. 3.4x (2D) to 6.4x (3D) more candidates than true
 // neighbours; a solver that sweeps the neighbourhood 2 to 3 times per iteration and 5 to 50 times per step
 // gains by doing that search once per step and keeping, for every particle, its neighbours with the
@@ -9,7 +9,7 @@
 // step once the neighbourhoods have reached their size).
 //
 //     NeighborList<D> list;
-//     list.build(world);   // also computes world.fluid.rho exactly as World::compute_density does
+//     list.build(world);   // calls world.compute_density() (rho_i and the world's neighbour lists)
 //     list.for_fluid(i, [&](uint32_t j, const Vec<D>& grad) { ... });     // j != i
 //     list.for_boundary(i, [&](uint32_t b, const Vec<D>& grad) { ... });
 #pragma once
@@ -32,10 +32,12 @@ struct NeighborPair {
 template <int D>
 class NeighborList {
 public:
-    /// Rebuilds the lists from the world's current, cell-sorted positions and, in the same pass, sets
-    /// rho_i = sum_j m W_ij + sum_b rho0 V_b W_ib (self included), the same sums in the same order as
-    /// World::compute_density, so the result is identical. One parallel pass.
+    /// Rebuilds the lists from the world's current, cell-sorted positions: World::compute_density() (rho_i
+    /// and the world's own fluid neighbour lists, which the viscosity pass of the same step reuses), then
+    /// the kernel gradients from those lists and a boundary grid query. One grid query per particle and
+    /// step; two parallel passes.
     void build(World<D>& w) {
+        w.compute_density();
         const size_t n = w.fluid.size();
         const size_t chunks = chunk_count(n, kGrain);
         if (chunks_.size() != chunks) chunks_.resize(chunks);
@@ -44,32 +46,27 @@ public:
         boundary_begin_.resize(n);
         boundary_end_.resize(n);
         const Kernel<D>& W = w.c.kernel;
-        const float m = w.c.mass, rho0 = w.c.rest_density;
         parallel_for(*w.jobs, n, kGrain, [&](size_t b, size_t e) {
             Chunk& ch = chunks_[b / kGrain];
             ch.fluid.clear();
             ch.boundary.clear();
             for (size_t i = b; i < e; ++i) {
-                const Vec<D> xi = w.fluid.x[i];
-                float fluid_sum = 0.0f, boundary_sum = 0.0f;
                 fluid_begin_[i] = static_cast<uint32_t>(ch.fluid.size());
-                w.for_each_fluid_neighbor(xi, [&](uint32_t j, const Vec<D>& xij, float r2) {
-                    const float r = std::sqrt(r2);
-                    fluid_sum += W.value(r);
-                    if (r2 > 0.0f) ch.fluid.push_back({j, W.gradient(xij, r)});
+                w.for_each_listed_fluid_neighbor(i, [&](uint32_t j, const Vec<D>& xij, float r2) {
+                    if (r2 > 0.0f) ch.fluid.push_back({j, W.gradient(xij, std::sqrt(r2))});
                 });
                 fluid_end_[i] = static_cast<uint32_t>(ch.fluid.size());
                 boundary_begin_[i] = static_cast<uint32_t>(ch.boundary.size());
-                w.for_each_boundary_neighbor(xi, [&](uint32_t k, const Vec<D>& xik, float r2) {
-                    const float r = std::sqrt(r2);
-                    boundary_sum += w.boundary.volume[k] * W.value(r);
-                    if (r2 > 0.0f) ch.boundary.push_back({k, W.gradient(xik, r)});
+                w.for_each_boundary_neighbor(w.fluid.x[i], [&](uint32_t k, const Vec<D>& xik, float r2) {
+                    if (r2 > 0.0f) ch.boundary.push_back({k, W.gradient(xik, std::sqrt(r2))});
                 });
                 boundary_end_[i] = static_cast<uint32_t>(ch.boundary.size());
-                w.fluid.rho[i] = m * fluid_sum + rho0 * boundary_sum;
             }
         });
     }
+
+    /// Fluid plus boundary neighbours of particle i.
+    uint32_t count(size_t i) const { return fluid_end_[i] - fluid_begin_[i] + boundary_end_[i] - boundary_begin_[i]; }
 
     /// Calls f(j, grad_i W_ij) for every fluid neighbour j != i.
     template <class F>

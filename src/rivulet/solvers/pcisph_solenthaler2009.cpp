@@ -179,6 +179,12 @@ private:
         });
     }
 
+public:
+    size_t memory_bytes() const override {
+        return neighbors_.memory_bytes() + vector_bytes(a_np_, v_pred_, boundary_grad_, err_sum_, residual_sum_);
+    }
+
+private:
     size_t previous_pressure_;  // World attribute: last step's pressure (Pa), for the warm start
     NeighborList<D> neighbors_;
     std::vector<Vec<D>> a_np_, v_pred_, boundary_grad_;  // boundary_grad_ = sum_b V_b grad W_ib

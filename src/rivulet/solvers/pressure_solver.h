@@ -27,6 +27,8 @@ public:
     virtual StepResult step(World<D>& world, double dt_cap) = 0;
     /// What the last step did.
     SolverReport report() const { return report_; }
+    /// Bytes the solver holds beyond the World (its neighbour lists and scratch arrays).
+    virtual size_t memory_bytes() const { return 0; }
 
 protected:
     SolverReport report_;
@@ -39,6 +41,12 @@ struct SolverEntry {
     std::unique_ptr<PressureSolver<2>> (*make2)(World<2>&);  ///< Factory for 2D.
     std::unique_ptr<PressureSolver<3>> (*make3)(World<3>&);  ///< Factory for 3D.
 };
+
+/// Sum of the capacities in bytes of the vectors given.
+template <class... V>
+size_t vector_bytes(const V&... v) {
+    return (size_t{0} + ... + (v.capacity() * sizeof(typename V::value_type)));
+}
 
 /// All registered solvers, in the order they are presented to users.
 const std::vector<SolverEntry>& solver_registry();
