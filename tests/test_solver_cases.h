@@ -41,9 +41,6 @@ inline rivulet::SimulationDef hydrostatic_def(const std::string& solver) {
     return def;
 }
 
-/// Hydrostatic tank: the average density error at rest stays within the tolerance the solver was given and,
-/// with check_pressure, the layer-averaged pressure follows rho0 g (H - y) within 2% of rho0 g H below the
-/// surface layers.
 /// Penetration (m) of the deepest fluid particle past a domain wall plane (0 when none is past one).
 inline double wall_penetration(const rivulet::Simulation& sim) { return std::max(0.0, -min_distance_to_walls(sim)); }
 
@@ -59,7 +56,8 @@ inline void expect_no_leak(double max_penetration, double spacing, const std::st
 }
 
 /// Hydrostatic tank: the average density error at rest stays within the tolerance the solver was given
-/// and, with check_pressure, the time-averaged layer pressure follows rho0 g (H - y) within 2% of rho0 g H.
+/// and, with check_pressure, the time-averaged layer pressure follows rho g (H - y) (the weight of the liquid
+/// above) within 2% of rho g H.
 inline void hydrostatic_case(const std::string& solver, double tolerance = 0.001, bool check_pressure = false) {
     rivulet::SimulationDef def = hydrostatic_def(solver);
     def.solver.max_density_error = tolerance;  // 0.1%, the default
@@ -125,27 +123,37 @@ inline void hydrostatic_case(const std::string& solver, double tolerance = 0.001
         if (count[b] >= 20L * samples) top = b;  // 40 columns: at least half full
     ASSERT_GE(top, 0);
     const double H = sum_y[top] / count[top] + 0.5 * dx;
-    // Tolerance 2% of rho0 g H (issue 4). Layers within one support radius plus one spacing of the surface
-    // are not judged: the summation density is truncated there, so the solver's pressure, which only
-    // counts compression, is zero in the top layer by construction. rho0 instead of the local density in
-    // rho g (H - y) costs at most the 0.1% compression the solver allows.
-    const double scale = rho0 * kGravity * H;
+    // Reference: rho g (H - y) with the fluid's own density, i.e. the weight of the liquid above the layer's
+    // centre per unit width, g m (N_above + N_layer / 2) / width, from the time-averaged layer counts. It is
+    // what a column at rest must carry whatever its compression, and needs no estimate of where the free
+    // surface is (H from the top layer is uncertain by about half a spacing, 1.2% of H here); rho0 g (H - y)
+    // is printed beside it. Tolerance 2% of the floor's reference, rho g H (issue 4). Layers within one
+    // support radius plus one spacing of the surface are not judged: the summation density is truncated
+    // there, so the solver's pressure, which only counts compression, is zero in the top layer by
+    // construction.
+    const double width = def.domain.max[0] - def.domain.min[0];
+    const double weight_per_particle = kGravity * sim.particle_mass() / width;  // Pa per particle above
+    std::vector<double> above(bins + 1, 0.0);  // time-averaged particles above the bottom of layer b
+    for (int b = bins - 1; b >= 0; --b) above[b] = above[b + 1] + static_cast<double>(count[b]) / samples;
+    const double scale = weight_per_particle * above[0];
     double worst = 0.0;
     int judged = 0;
     for (int b = 0; b <= top; ++b) {
         if (count[b] == 0) continue;
         const double y = sum_y[b] / count[b];
         if (H - y <= sim.support_radius() + dx) continue;
-        const double p_sph = sum_p[b] / count[b], p_ref = rho0 * kGravity * (H - y);
-        std::printf("[%s hydrostatic] layer y = %.4f m: p = %8.2f Pa, rho0 g (H - y) = %8.2f Pa (%+.2f%% of rho0 g H)\n",
-                    solver.c_str(), y, p_sph, p_ref, 100.0 * (p_sph - p_ref) / scale);
+        const double p_sph = sum_p[b] / count[b];
+        const double p_ref = weight_per_particle * (above[b + 1] + 0.5 * static_cast<double>(count[b]) / samples);
+        std::printf("[%s hydrostatic] layer y = %.4f m: p = %8.2f Pa, weight above %8.2f Pa (%+.2f%% of rho g H), "
+                    "rho0 g (H - y) = %8.2f Pa\n",
+                    solver.c_str(), y, p_sph, p_ref, 100.0 * (p_sph - p_ref) / scale, rho0 * kGravity * (H - y));
         worst = std::max(worst, std::abs(p_sph - p_ref));
         ++judged;
         EXPECT_LE(std::abs(p_sph - p_ref), 0.02 * scale) << "layer at y = " << y << " m: p = " << p_sph
-                                                          << " Pa, rho0 g (H - y) = " << p_ref << " Pa";
+                                                          << " Pa, weight of the liquid above = " << p_ref << " Pa";
     }
-    std::printf("[%s hydrostatic] surface H = %.4f m; worst layer pressure error %.2f%% of rho0 g H over %d layers\n",
-                solver.c_str(), H, 100.0 * worst / scale, judged);
+    std::printf("[%s hydrostatic] surface H = %.4f m, rho g H = %.2f Pa; worst layer pressure error %.2f%% of rho g H over %d layers\n",
+                solver.c_str(), H, scale, 100.0 * worst / scale, judged);
     EXPECT_GE(judged, 30);
 }
 

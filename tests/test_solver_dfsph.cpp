@@ -10,9 +10,11 @@ using namespace rivulet_solver_cases;
 
 TEST(SolverDfsph, HydrostaticTankDensityAtRest) { hydrostatic_case("dfsph"); }
 // DISABLED (issue 4 open): the density error meets the tolerance, but the layer pressure averaged over the
-// settled window is 6.1% of rho0 g H high on the floor, then -1.6% and +3.6% (the layer checkerboard next to
-// the floor that PCISPH, IISPH and PBF show as well), within 2% above y = 2 cm. Run with
-// --gtest_also_run_disabled_tests.
+// settled window, against the weight of the liquid above, is +6.1% of rho g H on the floor, then -3.8%, +5.7%,
+// -1.4%, +4.5% (the layer
+// checkerboard next to the floor that DFSPH, PCISPH and IISPH all show: the symmetric SPH gradient does
+// not see p_(k-1) = p_(k+1), and only the floor layer meets the mirrored wall), within 2% above y ~ 4 cm.
+// Run with --gtest_also_run_disabled_tests.
 TEST(SolverDfsph, DISABLED_HydrostaticTankPressureProfile) { hydrostatic_case("dfsph", 0.001, true); }
 TEST(SolverDfsph, DamBreak2DMatchesMartinMoyce1952) { dam_break_2d_case("dfsph"); }
 TEST(SolverDfsph, DamBreak3DNoLeakNoExplosion) { dam_break_3d_case("dfsph"); }

@@ -12,15 +12,13 @@ using namespace rivulet_solver_cases;
 // iterations per step; the tank is judged at 1%, its usual operating point (Macklin & Mueller use 2 to 4
 // iterations), where it takes 16.
 TEST(SolverPbf, HydrostaticTankDensityAtRest) { hydrostatic_case("pbf", 0.01); }
-// DISABLED (issue 4 open): the time-averaged layer pressure is +0.7% (top) to +4.3% (floor layers) of rho0 g H
-// off rho0 g (H - y), 2% asked. Against the weight of the particles above each layer (m g N_above / width, the
-// force balance the reference stands for) it is within +0.6% above y = 0.045 m and +1.0% to +1.9% in the three
-// floor layers (before the projected solver of pbf_macklin2013.cpp: -0.3% to -2.5%, the artificial pressure
-// s_corr carrying part of the weight, and single steps between 0.25 and 2 times hydrostatic). The gap to
-// rho0 g (H - y) is the 1% compression the tank runs at: H = 0.196 m for 0.2 m of water, where the reference
-// assumes at most 0.1%. At solver.max_density_error 0.3% the floor layers alternate +7% / -3% (the layer
-// checkerboard the SPH gradient does not see), and at 0.1% the solver needs more than 100 iterations per
-// step. Run with --gtest_also_run_disabled_tests.
+// DISABLED (issue 4 open): layer pressure averaged over the settled window against the weight of the liquid
+// above (rho g (H - y) with the fluid's own density; the tank runs at solver.max_density_error = 1%): within
+// 2% everywhere but the second layer from the floor, +2.4% (floor +1.7%, then +0.4%, +2.0%, +1.9%; within
+// 0.8% above y = 5 cm). Before the projected solver of pbf_macklin2013.cpp: -0.3% to -2.5%, the artificial
+// pressure s_corr carrying part of the weight. At solver.max_density_error 0.3% the floor layers alternate
+// +7% / -3% (the layer checkerboard the SPH gradient does not see), and at 0.1% the solver needs more than
+// 100 iterations per step. Run with --gtest_also_run_disabled_tests.
 TEST(SolverPbf, DISABLED_HydrostaticTankPressureProfile) { hydrostatic_case("pbf", 0.01, true); }
 TEST(SolverPbf, DamBreak2DMatchesMartinMoyce1952) { dam_break_2d_case("pbf"); }
 TEST(SolverPbf, DamBreak3DNoLeakNoExplosion) { dam_break_3d_case("pbf"); }

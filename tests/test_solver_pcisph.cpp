@@ -9,11 +9,12 @@ using namespace rivulet_solver_cases;
 
 TEST(SolverPcisph, HydrostaticTankDensityAtRest) { hydrostatic_case("pcisph"); }
 // Disabled: issue 4's 2% band is not met. Measured (Release, 2 threads), layer pressure averaged over the
-// settled window 0.6-1 s: 7.1% of rho0 g H high in the layer on the floor, then -3.2% and +5.3% (a layer
-// checkerboard next to the floor that every solver shows, DFSPH and PBF too: the symmetric SPH gradient
-// does not see p_(k-1) = p_(k+1), and the mirrored wall pressure sets only the floor layer), within 2% above
-// y = 2 cm. Single steps scatter much more (the 0.1% stop criterion does not pin the pressure). Tried and not
-// kept (each flipped one of the two solvers into steps at max_iterations, pressure 30-90% off): DFSPH's
+// settled window 0.6-1 s against the weight of the liquid above: +6.5% worst, in the floor layer, alternating
+// by layer above it (the layer
+// checkerboard next to the floor that DFSPH, PCISPH and IISPH all show: the symmetric SPH gradient does
+// not see p_(k-1) = p_(k+1), and only the floor layer meets the mirrored wall), within 2% above y ~ 4 cm.
+// Single steps scatter much more (the 0.1% stop criterion does not pin the pressure). Tried and not kept
+// (each flipped one of the two solvers into steps at max_iterations, pressure 30-90% off): DFSPH's
 // hydrostatic wall pressure, a Shepard-smoothed warm start, warm start factors 0.8 to 1. See
 // docs/solvers.md ("Known gaps"). Run with --gtest_also_run_disabled_tests.
 TEST(SolverPcisph, DISABLED_HydrostaticTankPressureProfile) { hydrostatic_case("pcisph", 0.001, true); }
