@@ -65,14 +65,11 @@ constexpr float kNoSource = -3.0e38f;
 // Jacobi relaxation factor. 0.7 instead of 0.5 cut the iterations of the first 60 steps of the 40k 2D dam
 // break from 29 to 21.4 per step (density + divergence); 1 diverges with the signed residual.
 constexpr float kRelaxation = 0.7f;
-// Largest share of a particle's present compression, as a fraction of rest density, that the density solver
-// removes in one step (the divergence part is always removed in full). A compressed start is relaxed over
-// several steps instead of one: relaxed Jacobi converges slowly on an error that is smooth over a large
-// block (its lowest modes), and on pressure_wave_2d (a block 11% denser than rest) 100 iterations left
-// single particles 35% compressed after the first step; with 1% per step it runs. In the a/40 dam break the
-// front and the average error are unchanged, the largest single-particle compression (a particle hit by
-// the surge, now relaxed over several steps) rises from 7% to 16%.
-constexpr float kMaxCorrectionPerStep = 0.01f;
+// The density solver starts from start_density() (pressure_solver.h): at most 1% of rho0 of a particle's
+// present compression is removed per step. On pressure_wave_2d (a block 11% denser than rest) 100
+// iterations left single particles 35% compressed after the first step; with the cap it runs. In the a/40
+// dam break the front and the average error are unchanged, the largest single-particle compression (a
+// particle hit by the surge, now relaxed over several steps) rises from 7% to 16%.
 
 template <int D>
 class Dfsph final : public PressureSolver<D> {
@@ -341,7 +338,7 @@ private:
         const float warm = 0.5f * ratio * ratio;
         const int it = solve(w, vs_, w.attribute(kappa_), warm, false, dt, 1.0f / (dt * dt), w.def.solver.max_density_error * rho0,
                              min_iterations, max_iterations,
-                             [&](size_t i) { return fraction * std::min(w.fluid.rho[i] - rho0, kMaxCorrectionPerStep * rho0) + dt * density_rate(w, i, vs_); }, error);
+                             [&](size_t i) { return fraction * (start_density(w.fluid.rho[i], rho0) - rho0) + dt * density_rate(w, i, vs_); }, error);
         reached = error / rho0;
         return it;
     }

@@ -8,6 +8,7 @@
 //     std::unique_ptr<rivulet::PressureSolver<2>> solver = e->make2(world);
 //     rivulet::StepResult r = solver->step(world, max_dt);
 #pragma once
+#include <algorithm>
 #include <memory>
 #include <string>
 #include <vector>
@@ -41,6 +42,20 @@ struct SolverEntry {
     std::unique_ptr<PressureSolver<2>> (*make2)(World<2>&);  ///< Factory for 2D.
     std::unique_ptr<PressureSolver<3>> (*make3)(World<3>&);  ///< Factory for 3D.
 };
+
+/// Largest share of a particle's present compression, as a fraction of rest density, that a
+/// pressure-projection solver removes in one step (the velocity divergence is always removed in full).
+inline constexpr float kMaxCorrectionPerStep = 0.01f;
+
+/// The density a projection solver starts its prediction from: rho0 plus the present compression, at most
+/// kMaxCorrectionPerStep rho0 (kg/m^3). A compressed start (pressure_wave_2d, 11%) is then relaxed over
+/// several steps: relaxed Jacobi converges slowly on an error smooth over a large block (its lowest modes),
+/// and removing it in one step blew every projection solver up in step 1. Used by DFSPH; measured and not
+/// used by PCISPH and IISPH (their single pressure then missed the 0.1% tolerance in the tank at rest, and
+/// pressure_wave_2d still blew up at t = 0.3 / 0.6 s).
+inline float start_density(float rho, float rest_density) {
+    return rest_density + std::min(rho - rest_density, kMaxCorrectionPerStep * rest_density);
+}
 
 /// Sum of the capacities in bytes of the vectors given.
 template <class... V>
