@@ -191,26 +191,25 @@ private:
     // f(j, x_i - x_j, r^2) for the listed fluid neighbours j of i still within the support.
     template <class F>
     void for_listed_fluid(const World<D>& w, size_t i, F&& f) const {
-        const Lists& l = lists_[i / kGrain];
-        const float H2 = w.c.H * w.c.H;
-        const Vec<D> xi = w.fluid.x[i];
-        for (uint32_t k = i % kGrain == 0 ? 0u : fluid_end_[i - 1], end = fluid_end_[i]; k < end; ++k) {
-            const uint32_t j = l.fluid[k];
-            const Vec<D> xij = xi - w.fluid.x[j];
-            const float r2 = length_squared(xij);
-            if (r2 < H2) f(j, xij, r2);
-        }
+        for_listed(lists_[i / kGrain].fluid, fluid_end_, w.fluid.x.data(), w, i, f);
     }
 
     // f(b, x_i - x_b, r^2) for the listed boundary neighbours b of i still within the support.
     template <class F>
     void for_listed_boundary(const World<D>& w, size_t i, F&& f) const {
-        const Lists& l = lists_[i / kGrain];
+        for_listed(lists_[i / kGrain].boundary, boundary_end_, w.boundary.x.data(), w, i, f);
+    }
+
+    // f(j, x_i - x_j, r^2) for the entries of particle i in one chunk's index list (ends: end of each
+    // particle's entries) whose position xs[j] is still within the support of x_i.
+    template <class F>
+    static void for_listed(const std::vector<uint32_t>& list, const std::vector<uint32_t>& ends, const Vec<D>* xs,
+                           const World<D>& w, size_t i, F&& f) {
         const float H2 = w.c.H * w.c.H;
         const Vec<D> xi = w.fluid.x[i];
-        for (uint32_t k = i % kGrain == 0 ? 0u : boundary_end_[i - 1], end = boundary_end_[i]; k < end; ++k) {
-            const uint32_t j = l.boundary[k];
-            const Vec<D> xij = xi - w.boundary.x[j];
+        for (uint32_t k = i % kGrain == 0 ? 0u : ends[i - 1], end = ends[i]; k < end; ++k) {
+            const uint32_t j = list[k];
+            const Vec<D> xij = xi - xs[j];
             const float r2 = length_squared(xij);
             if (r2 < H2) f(j, xij, r2);
         }
