@@ -49,7 +49,6 @@
 // 2.1 density + 13.7 divergence iterations per step, 1e-3 2.4 + 1.2, at the same mean dt.
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 #include <memory>
 #include <vector>
 
@@ -81,13 +80,10 @@ public:
         resize(n);
         w.sort_particles();
         neighbors_.build(w);  // rho_i, the world's neighbour lists and the gradients
-        double avg = 0.0, max = 0.0;
-        density_error(w, avg, max);
-        if (max > w.def.solver.blowup_density_error) {
-            char msg[160];
-            std::snprintf(msg, sizeof msg, "density error %.3g exceeds solver.blowup_density_error = %.3g", max,
-                          w.def.solver.blowup_density_error);
-            return step_failure(w, msg);
+        double avg = 0.0;
+        const std::string blew_up = density_blowup(w, avg);
+        if (!blew_up.empty()) {
+            return step_failure(w, blew_up);
         }
         compute_factors(w);
 

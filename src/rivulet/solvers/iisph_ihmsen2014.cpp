@@ -29,7 +29,6 @@
 //   x += dt v (symplectic Euler).
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 #include <memory>
 #include <vector>
 
@@ -52,14 +51,11 @@ public:
     StepResult step(World<D>& w, double dt_cap) override {
         w.sort_particles();
         neighbors_.build(w);  // and rho_i
-        double avg = 0.0, max = 0.0;
-        density_error(w, avg, max);
-        if (max > w.def.solver.blowup_density_error) {
+        double avg = 0.0;
+        const std::string blew_up = density_blowup(w, avg);
+        if (!blew_up.empty()) {
             this->report_ = SolverReport{0, 0, avg};
-            char msg[160];
-            std::snprintf(msg, sizeof msg, "density error %.3g exceeds solver.blowup_density_error = %.3g", max,
-                          w.def.solver.blowup_density_error);
-            return step_failure(w, msg);
+            return step_failure(w, blew_up);
         }
         w.compute_non_pressure_accelerations();
         const double dt = std::min(allowed_dt(w, 0.0), dt_cap);

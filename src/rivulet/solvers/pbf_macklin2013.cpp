@@ -77,13 +77,10 @@ public:
         resize(n);
         w.sort_particles();
         w.compute_density();
-        double avg = 0.0, max = 0.0;
-        density_error(w, avg, max);
-        if (max > w.def.solver.blowup_density_error) {
-            char msg[160];
-            std::snprintf(msg, sizeof msg, "density error %.3g exceeds solver.blowup_density_error = %.3g", max,
-                          w.def.solver.blowup_density_error);
-            return step_failure(w, msg);
+        double avg = 0.0;
+        const std::string blew_up = density_blowup(w, avg);
+        if (!blew_up.empty()) {
+            return step_failure(w, blew_up);
         }
         w.compute_non_pressure_accelerations();
         add_wall_hydrostatic(w);

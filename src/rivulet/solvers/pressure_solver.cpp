@@ -43,6 +43,17 @@ void density_error(const World<D>& world, double& average, double& maximum) {
 }
 
 template <int D>
+std::string density_blowup(const World<D>& world, double& average) {
+    double maximum = 0.0;
+    density_error(world, average, maximum);
+    if (maximum <= world.def.solver.blowup_density_error) return "";
+    char msg[160];
+    std::snprintf(msg, sizeof msg, "density error %.3g exceeds solver.blowup_density_error = %.3g", maximum,
+                  world.def.solver.blowup_density_error);
+    return msg;
+}
+
+template <int D>
 double allowed_dt(const World<D>& world, double signal_speed) {
     float vmax = 0.0f, amax = 0.0f;
     world.max_speed_and_acceleration(vmax, amax);
@@ -95,6 +106,8 @@ StepResult finish_step(World<D>& world, double signal_speed, double dt_cap) {
 
 template StepResult step_failure<2>(const World<2>&, const std::string&);
 template StepResult step_failure<3>(const World<3>&, const std::string&);
+template std::string density_blowup<2>(const World<2>&, double&);
+template std::string density_blowup<3>(const World<3>&, double&);
 template void density_error<2>(const World<2>&, double&, double&);
 template void density_error<3>(const World<3>&, double&, double&);
 template double allowed_dt<2>(const World<2>&, double);

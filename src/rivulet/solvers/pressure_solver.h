@@ -76,6 +76,12 @@ StepResult step_failure(const World<D>& world, const std::string& cause);
 template <int D>
 void density_error(const World<D>& world, double& average, double& maximum);
 
+/// The blow-up check every solver makes on the step's summation density: "" when the largest compression
+/// is within solver.blowup_density_error, else the cause ("density error 0.42 exceeds ..."). `average`
+/// returns the mean compression.
+template <int D>
+std::string density_blowup(const World<D>& world, double& average);
+
 /// The shared end of every solver's step: checks the accelerations, chooses dt from the common limits and
 /// the CFL condition dt <= cfl h / (signal_speed + v_max) (signal_speed = c0 for WCSPH, 0 for the
 /// incompressible solvers), integrates with kick_drift and checks positions (undoing the step if bad).

@@ -3,7 +3,6 @@
 // SPH for free surface flows", SCA. Density by summation, pressure from the EoS, the symmetric pressure
 // force, symplectic Euler, and a CFL step on the speed of sound: dt <= cfl h / (c0 + v_max).
 #include <algorithm>
-#include <cstdio>
 #include <memory>
 
 #include "solvers/pressure_solver.h"
@@ -18,14 +17,11 @@ public:
     StepResult step(World<D>& w, double dt_cap) override {
         w.sort_particles();
         w.compute_density();
-        double avg = 0.0, max = 0.0;
-        density_error(w, avg, max);
+        double avg = 0.0;
+        const std::string blew_up = density_blowup(w, avg);
         this->report_ = SolverReport{0, 0, avg};
-        if (max > w.def.solver.blowup_density_error) {
-            char msg[160];
-            std::snprintf(msg, sizeof msg, "density error %.3g exceeds solver.blowup_density_error = %.3g", max,
-                          w.def.solver.blowup_density_error);
-            return step_failure(w, msg);
+        if (!blew_up.empty()) {
+            return step_failure(w, blew_up);
         }
         w.compute_boundary_density();
         w.apply_eos(true);
