@@ -46,7 +46,10 @@
 // displayed pressure is p_i = rho_i (kappa_i + kappa^v_i): kappa / rho is p / rho^2 of the SPH force.
 // solver.max_divergence_error is per step (mean Drho/Dt dt / rho0), as SPlisHSPlasH's maxErrorV (in %);
 // the default 1e-3 is its default 0.1%. Measured on the 2D dam break at 8 mm (648 particles): 1e-4 costs
-// 2.1 density + 13.7 divergence iterations per step, 1e-3 2.4 + 1.2, at the same mean dt.
+// 2.1 density + 13.7 divergence iterations per step, 1e-3 2.4 + 1.2, at the same mean dt; on the 3D dam
+// break at 9.7 mm (6750 particles) 2.2 + 4.7 against 2.4 + 1.1. In a deep tank at rest the balance turns:
+// 4.5 + 12.1 at 1e-4 against 34.2 + 1.0 at 1e-3 (1600 particles, 2 ms steps), because the density solver
+// then rebuilds the share of the hydrostatic pressure the divergence solver left.
 #include <algorithm>
 #include <cmath>
 #include <memory>
