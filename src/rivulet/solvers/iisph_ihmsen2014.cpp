@@ -49,17 +49,9 @@ public:
     explicit Iisph(World<D>& w) : previous_pressure_(w.add_attribute(0.0f)) {}
 
     StepResult step(World<D>& w, double dt_cap) override {
-        w.sort_particles();
-        neighbors_.build(w);  // and rho_i
-        double avg = 0.0;
-        const std::string blew_up = density_blowup(w, avg);
-        if (!blew_up.empty()) {
-            this->report_ = SolverReport{0, 0, avg};
-            return step_failure(w, blew_up);
-        }
-        w.compute_non_pressure_accelerations();
-        const double dt = std::min(allowed_dt(w, 0.0), dt_cap);
-        if (dt < w.def.solver.dt_min) return integrate_step(w, dt);  // reports the too-short step
+        double dt = 0.0;
+        StepResult early;
+        if (!begin_projection_step(w, neighbors_, dt_cap, dt, this->report_, early)) return early;
 
         const size_t n = w.fluid.size();
         const size_t chunks = chunk_count(n, kGrain);

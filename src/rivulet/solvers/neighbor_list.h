@@ -13,10 +13,12 @@
 //     list.for_fluid(i, [&](uint32_t j, const Vec<D>& grad) { ... });     // j != i
 //     list.for_boundary(i, [&](uint32_t b, const Vec<D>& grad) { ... });
 #pragma once
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <vector>
 
+#include "solvers/pressure_solver.h"
 #include "world.h"
 
 namespace rivulet {
@@ -97,5 +99,30 @@ private:
     std::vector<Chunk> chunks_;
     std::vector<uint32_t> fluid_begin_, fluid_end_, boundary_begin_, boundary_end_;
 };
+
+/// The common start of a projection solver's step: re-sort, neighbour lists and density, the blow-up check,
+/// the non-pressure accelerations and dt (the CFL condition on particle speed, at most dt_cap, s). Returns
+/// false with `early` set when the step ends there (a blow-up, reported with the mean compression in
+/// `report`, or dt below solver.dt_min).
+template <int D>
+bool begin_projection_step(World<D>& w, NeighborList<D>& list, double dt_cap, double& dt, SolverReport& report,
+                           StepResult& early) {
+    w.sort_particles();
+    list.build(w);
+    double avg = 0.0;
+    const std::string blew_up = density_blowup(w, avg);
+    if (!blew_up.empty()) {
+        report = SolverReport{0, 0, avg};
+        early = step_failure(w, blew_up);
+        return false;
+    }
+    w.compute_non_pressure_accelerations();
+    dt = std::min(allowed_dt(w, 0.0), dt_cap);
+    if (dt < w.def.solver.dt_min) {
+        early = integrate_step(w, dt);  // reports the too-short step
+        return false;
+    }
+    return true;
+}
 
 }  // namespace rivulet

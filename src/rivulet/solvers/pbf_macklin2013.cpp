@@ -146,12 +146,7 @@ public:
             });
             return step_failure(w, escaped);
         }
-        w.time += dt;
-        w.dt = dt;
-        ++w.steps;
-        StepResult r;
-        r.dt = dt;
-        return r;
+        return advance_clock(w, dt);
     }
 
 private:

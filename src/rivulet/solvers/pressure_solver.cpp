@@ -78,6 +78,11 @@ StepResult integrate_step(World<D>& world, double dt) {
         world.undo_kick_drift(static_cast<float>(dt));  // keep the last good state
         return step_failure(world, escaped);
     }
+    return advance_clock(world, dt);
+}
+
+template <int D>
+StepResult advance_clock(World<D>& world, double dt) {
     world.time += dt;
     world.dt = dt;
     ++world.steps;
@@ -110,6 +115,8 @@ template std::string density_blowup<2>(const World<2>&, double&);
 template std::string density_blowup<3>(const World<3>&, double&);
 template void density_error<2>(const World<2>&, double&, double&);
 template void density_error<3>(const World<3>&, double&, double&);
+template StepResult advance_clock<2>(World<2>&, double);
+template StepResult advance_clock<3>(World<3>&, double);
 template double allowed_dt<2>(const World<2>&, double);
 template double allowed_dt<3>(const World<3>&, double);
 template StepResult integrate_step<2>(World<2>&, double);

@@ -94,6 +94,10 @@ StepResult finish_step(World<D>& world, double signal_speed, double dt_cap);
 template <int D>
 StepResult integrate_step(World<D>& world, double dt);
 
+/// Records a completed step of length dt (s): advances time, dt and the step count; returns its result.
+template <int D>
+StepResult advance_clock(World<D>& world, double dt);
+
 /// The time step the CFL and common conditions allow for the current accelerations (s).
 template <int D>
 double allowed_dt(const World<D>& world, double signal_speed);
