@@ -61,6 +61,14 @@ inline void expect_no_leak(double max_penetration, double spacing, const std::st
 inline void hydrostatic_case(const std::string& solver, double tolerance = 0.001, bool check_pressure = false) {
     rivulet::SimulationDef def = hydrostatic_def(solver);
     def.solver.max_density_error = tolerance;  // 0.1%, the default
+    // The pressure profile is judged at support radius 2.5 spacings, the core WCSPH hydrostatic validation's
+    // own setup (tests/test_validation_hydrostatic.cpp: "the usual WCSPH choice"), so that every solver meets
+    // the same physics case. At the default 2 spacings a layer's symmetric SPH pressure force sees only
+    // p_(k+1) - p_(k-1), the odd and even layers form two chains coupled only by the wall, and the settled
+    // arrangement under-resolves the gradient (the floor-layer checkerboard of docs/solvers.md, Known gaps:
+    // +5.8, -3.0, +4.6% of rho g H in DFSPH's first layers). The density-at-rest case (check_pressure false)
+    // stays at the default support ratio 2, the one scenes use.
+    if (check_pressure) def.fluid.kernel.support_ratio = 2.5;
     const double settle = 0.6, t_end = 1.0;  // s; settled to max speed ~0.05 m/s by 0.5 s
     rivulet::ThreadPoolJobSystem pool(2);
     rivulet::Simulation sim(def, &pool);

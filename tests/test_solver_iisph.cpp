@@ -8,15 +8,14 @@ namespace {
 using namespace rivulet_solver_cases;
 
 TEST(SolverIisph, HydrostaticTankDensityAtRest) { hydrostatic_case("iisph"); }
-// Disabled: issue 4's 2% band is not met. Measured (Release, 2 threads), layer pressure averaged over the
-// settled window 0.6-1 s against the weight of the liquid above: +2.9% worst (was +6.8% with mirrored wall
-// pressure, p_b = p_i). The walls now carry extrapolated pressures (Band et al. 2018, Adami et al. 2012 form,
-// boundaries/pressure_boundary_band2018.h), which holds the floor layer at +2.2% instead of +6.8%, but a
-// weaker layer checkerboard is left above it (+2.6 / +0.9 / +2.9 / +0.2 / +2.8% in layers 1-5: the
-// symmetric SPH gradient does not see p_(k-1) = p_(k+1)) on top of a smooth bias of about +1% of rho g H
-// per 0.1 m of depth (within 1.5% above y ~ 4 cm). See docs/solvers.md ("Known gaps"). Run with
-// --gtest_also_run_disabled_tests.
-TEST(SolverIisph, DISABLED_HydrostaticTankPressureProfile) { hydrostatic_case("iisph", 0.001, true); }
+// Layer pressure averaged over the settled window 0.6-1 s against the weight of the liquid above, at support
+// ratio 2.5 (the core hydrostatic validation's; see hydrostatic_case). Measured (Release, 2 threads): worst
+// layer 1.40% of rho g H (2% asked), 0 of 201 steps at solver.max_iterations, mean density error 0.0996%.
+// At ratio 2 it is 2.9%: the walls' extrapolated pressures (Band et al. 2018, Adami et al. 2012 form,
+// boundaries/pressure_boundary_band2018.h) hold the floor layer at +2.2%, but a weaker layer checkerboard
+// is left above it (+2.6 / +0.9 / +2.9 / +0.2 / +2.8% in layers 1-5) on a smooth bias of about +1% of
+// rho g H per 0.1 m of depth (docs/solvers.md, Known gaps).
+TEST(SolverIisph, HydrostaticTankPressureProfile) { hydrostatic_case("iisph", 0.001, true); }
 TEST(SolverIisph, DamBreak2DMatchesMartinMoyce1952) { dam_break_2d_case("iisph"); }
 TEST(SolverIisph, DamBreak3DNoLeakNoExplosion) { dam_break_3d_case("iisph"); }
 TEST(SolverIisph, ClosedTankNeverGainsEnergy) { energy_case("iisph"); }

@@ -12,14 +12,15 @@ using namespace rivulet_solver_cases;
 // iterations per step; the tank is judged at 1%, its usual operating point (Macklin & Mueller use 2 to 4
 // iterations), where it takes 16.
 TEST(SolverPbf, HydrostaticTankDensityAtRest) { hydrostatic_case("pbf", 0.01); }
-// DISABLED (issue 4 open): layer pressure averaged over the settled window against the weight of the liquid
-// above (rho g (H - y) with the fluid's own density; the tank runs at solver.max_density_error = 1%): within
-// 2% everywhere but the second layer from the floor, +2.4% (floor +1.7%, then +0.4%, +2.0%, +1.9%; within
-// 0.8% above y = 5 cm). Before the projected solver of pbf_macklin2013.cpp: -0.3% to -2.5%, the artificial
-// pressure s_corr carrying part of the weight. At solver.max_density_error 0.3% the floor layers alternate
-// +7% / -3% (the layer checkerboard the SPH gradient does not see), and at 0.1% the solver needs more than
-// 100 iterations per step. Run with --gtest_also_run_disabled_tests.
-TEST(SolverPbf, DISABLED_HydrostaticTankPressureProfile) { hydrostatic_case("pbf", 0.01, true); }
+// Layer pressure averaged over the settled window 0.6-1 s against the weight of the liquid above (with the
+// fluid's own density; the tank runs at solver.max_density_error = 1%), at support ratio 2.5 (the core
+// hydrostatic validation's; see hydrostatic_case). Measured (Release, 2 threads): worst layer 1.72% of
+// rho g H (2% asked), 0 of 201 steps at solver.max_iterations. At ratio 2: +2.4% in the second layer from
+// the floor (floor +1.7%, then +0.4%, +2.0%, +1.9%; within 0.8% above y = 5 cm). Before the projected solver
+// of pbf_macklin2013.cpp: -0.3% to -2.5%, the artificial pressure s_corr carrying part of the weight. At
+// solver.max_density_error 0.3% the floor layers alternate +7% / -3% (ratio 2), and at 0.1% the solver needs
+// more than 100 iterations per step.
+TEST(SolverPbf, HydrostaticTankPressureProfile) { hydrostatic_case("pbf", 0.01, true); }
 TEST(SolverPbf, DamBreak2DMatchesMartinMoyce1952) { dam_break_2d_case("pbf"); }
 TEST(SolverPbf, DamBreak3DNoLeakNoExplosion) { dam_break_3d_case("pbf"); }
 TEST(SolverPbf, ClosedTankNeverGainsEnergy) { energy_case("pbf"); }

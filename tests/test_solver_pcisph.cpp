@@ -9,14 +9,17 @@ using namespace rivulet_solver_cases;
 
 TEST(SolverPcisph, HydrostaticTankDensityAtRest) { hydrostatic_case("pcisph"); }
 // Disabled: issue 4's 2% band is not met. Measured (Release, 2 threads), layer pressure averaged over the
-// settled window 0.6-1 s against the weight of the liquid above: +6.5% worst, in the floor layer, alternating
-// by layer above it (the layer
-// checkerboard next to the floor that DFSPH, PCISPH and IISPH all show: the symmetric SPH gradient does
-// not see p_(k-1) = p_(k+1), and only the floor layer meets the mirrored wall), within 2% above y ~ 4 cm.
-// Single steps scatter much more (the 0.1% stop criterion does not pin the pressure). Tried and not kept
-// (each flipped one of the two solvers into steps at max_iterations, pressure 30-90% off): DFSPH's
-// hydrostatic wall pressure, a Shepard-smoothed warm start, warm start factors 0.8 to 1. See
-// docs/solvers.md ("Known gaps"). Run with --gtest_also_run_disabled_tests.
+// settled window 0.6-1 s against the weight of the liquid above, at support ratio 2.5 (see hydrostatic_case):
+// 2.29% worst (second layer from the floor, -2.3%; floor layers +0.4, -2.3, +1.1, -0.8, +1.3%), and 34 of 202
+// settled steps at solver.max_iterations (largest reported density error 0.131%), so the density-at-rest
+// checks fail too. At ratio 2: +6.5% worst, in the floor layer, alternating by layer above it (the layer
+// checkerboard: the symmetric SPH gradient does not see p_(k-1) = p_(k+1), and only the floor layer meets
+// the mirrored wall). The warm start p^0 = p/2 halves the steady pressure every step and the Jacobi-like
+// correction cannot rebuild that smooth deficit in 100 iterations. Tried and not kept at ratio 2.5: warm
+// start 0.8 (6 steps at the limit, 2.63%), 1 (2 steps, 4.79%); at ratio 2 (each flipped one of the solvers
+// into steps at max_iterations, pressure 30-90% off): DFSPH's hydrostatic wall pressure, a Shepard-smoothed
+// warm start, warm start factors 0.8 to 1. See docs/solvers.md ("Known gaps"). Run with
+// --gtest_also_run_disabled_tests.
 TEST(SolverPcisph, DISABLED_HydrostaticTankPressureProfile) { hydrostatic_case("pcisph", 0.001, true); }
 TEST(SolverPcisph, DamBreak2DMatchesMartinMoyce1952) { dam_break_2d_case("pcisph"); }
 TEST(SolverPcisph, DamBreak3DNoLeakNoExplosion) { dam_break_3d_case("pcisph"); }

@@ -35,9 +35,25 @@
 //   and stop on the complementarity residual (|s| where kappa > 0, max(s, 0) where kappa = 0), so a region
 //   pushed apart by a warm start is pulled back; the paper clamps the source at s >= 0 (increments >= 0,
 //   omega = 1), which cannot undo a warm start that overshoots. omega = 1 diverged with the signed residual.
-// - The divergence solver's warm start is the Shepard-smoothed kappa^v of the last step: the smooth part of
-//   the pressure is kept, while the layer-to-layer checkerboard that the symmetric SPH gradient does not
-//   see (p_{k-1} = p_{k+1} gives no force) is removed instead of accumulating.
+// - The divergence solver is warm-started with its own kappa^v of the last step, in full and unsmoothed.
+//   It was the Shepard-smoothed kappa^v (meant to remove the layer-to-layer checkerboard that the symmetric
+//   SPH gradient does not see). Measured in the 40 x 40 hydrostatic tank of the tests, settled window
+//   0.6-1 s, at support ratio 2.5 (the core hydrostatic validation's): with the smoothing kappa^v carried
+//   only ~470 of the floor's ~1960 Pa, the density solver the rest, its kappa swinging between ~300 and
+//   5000 Pa from step to step (half warm start, rebuilt each step), the tank pumping at 0.4-0.6 m/s; 7 of
+//   201 steps at solver.max_iterations, 20.9 density + 1.4 divergence iterations per step, layer pressure
+//   2.5% of rho g H off. The smoothed field is not the settled arrangement's equilibrium pressure, and the
+//   divergence solver, whose mean-residual stop is met after its one iteration, never rebuilds what the
+//   smoothing took. Unsmoothed: 0 steps at the limit, 3.2 + 1.8 iterations, 1.1%, mean density error
+//   0.063%. At the default ratio 2: 25.6 + 1.0 iterations instead of 36.7 + 1.0, and the tank's largest
+//   speed 0.007 m/s at t = 1.8-2 s instead of 0.17 m/s (the checkerboard does not accumulate); 2D dam break
+//   a/40 3.1 instead of 3.3 iterations per step, front 6.9% instead of 6.5% off Martin & Moyce, largest
+//   single compression 6.6% instead of 19.4%; box-obstacle case 8.2% instead of 9.8%. Also tried at ratio
+//   2.5, not kept: the Shepard average of kappa^v_j + g . (x_i - x_j) (hydrostatic part exact at walls, as
+//   Adami et al. 2012): 17.5 + 1.5 iterations, 1 step at the limit, 3.3%; density warm start 0 instead of
+//   1/2: 17.0 + 1.0, 1.3% (73.5 iterations at ratio 2); 1: 12.4 + 3.6, 3.1%. A tighter
+//   solver.max_divergence_error (1e-4) also cures the tank (2.3 + 2.0, 0.5%) but costs the dam break ~4x
+//   the iterations (see below).
 // - Boundaries are Akinci et al. (2012) particles: they count in the density with rho0 V_b W_ib, in alpha and
 //   in both solvers' density change, and push with the mirrored pressure (p_b = p_i, hence the 2) plus its
 //   hydrostatic part, p_b - p_i = rho0 g . (x_b - x_i) where positive, added to a_i in step 2. Without the
@@ -117,14 +133,13 @@ public:
     }
 
     size_t memory_bytes() const override {
-        return neighbors_.memory_bytes() + vector_bytes(alpha_, gb_, wall_hydro_, neighbor_count_, dk_, smoothed_kappa_v_, vs_, partial_, partial_res_);
+        return neighbors_.memory_bytes() + vector_bytes(alpha_, gb_, wall_hydro_, neighbor_count_, dk_, vs_, partial_, partial_res_);
     }
 
 private:
     void resize(size_t n) {
         alpha_.resize(n);
         dk_.resize(n);
-        smoothed_kappa_v_.resize(n);
         gb_.resize(n);
         wall_hydro_.resize(n);
         neighbor_count_.resize(n);
@@ -159,23 +174,15 @@ private:
         // corrected, otherwise the divergence solver would pull the surface inwards.
         min_neighbors_ = static_cast<int>(std::ceil(0.75 * full));
         const float guard = 1e-6f * rest_sq;
-        const float inv_H2 = 1.0f / (w.c.H * w.c.H);
-        const std::vector<float>& kappa_v = w.attribute(kappa_v_);
         parallel_for(*w.jobs, w.fluid.size(), kGrain, [&](size_t b, size_t e) {
             for (size_t i = b; i < e; ++i) {
                 Vec<D> gf{}, gb{};
-                float sq = 0.0f, num = 0.0f, den = 0.0f;
-                neighbors_.for_fluid_pairs(i, [&](uint32_t j, const Vec<D>& xij, float fk) {
-                    const Vec<D> mg = xij * fk * m;
+                float sq = 0.0f;
+                neighbors_.for_fluid(i, [&](uint32_t, const Vec<D>& g) {
+                    const Vec<D> mg = g * m;
                     gf += mg;
                     sq += length_squared(mg);
-                    // Shepard sums of the divergence solver's warm start (see solve()), in the same sweep.
-                    const float t = 1.0f - length_squared(xij) * inv_H2;
-                    const float vw = m / w.fluid.rho[j] * (t * t * t);
-                    num += vw * std::max(kappa_v[j], 0.0f);
-                    den += vw;
                 });
-                smoothed_kappa_v_[i] = den > 0.0f ? num / den : 0.0f;
                 Vec<D> hydro{};
                 const Vec<D> xi = w.fluid.x[i];
                 neighbors_.for_boundary(i, [&](uint32_t k, const Vec<D>& g) {
@@ -231,23 +238,16 @@ private:
     // kappa >= 0. source(i) returns the signed residual s_i in the unit of the solver's error (kg/m^3 for
     // the density solver, kg/(m^3 s) for the divergence solver), to_kappa converts it into the kappa change
     // that would cancel it alone (s alpha / dt^2, resp. s alpha / dt). The error is the mean of max(s, 0).
-    // kappa starts from `warm` times its value of the last step, or of `smoothed` when given (warm start), and
+    // kappa starts from `warm` times its value of the last step (warm start), and
     // is never negative.
     template <class Source>
-    int solve(World<D>& w, std::vector<Vec<D>>& u, std::vector<float>& kappa, float warm, const std::vector<float>* smoothed, float dt, float to_kappa_scale,
+    int solve(World<D>& w, std::vector<Vec<D>>& u, std::vector<float>& kappa, float warm, float dt, float to_kappa_scale,
               double tolerance, int min_iterations, int max_iterations, Source&& source, double& error) {
         const size_t n = w.fluid.size();
-        // Warm start: kappa_i <- warm * (the smoothed value when given, else last step's kappa_i, >= 0).
-        // The divergence solver passes the Shepard-smoothed kappa^v of the last step, sum_j V_j kappa_j w_ij /
-        // sum_j V_j w_ij, made in compute_factors()' sweep (which reads the same pairs). It keeps the smooth part
-        // (a linear hydrostatic field exactly, in a full neighbourhood) and removes the layer-to-layer
-        // checkerboard, which the pressure force of the symmetric SPH gradient cannot see (p_{k-1} = p_{k+1})
-        // and the solver therefore never corrects. The weight w = (1 - r^2/H^2)^3 is any smooth radial bump on
-        // the support (Shepard's reproduces constants for every weight, and linear fields in a symmetric
-        // neighbourhood); this one needs no square root, unlike the spline (that pass was 14% of a 3D step).
+        // Warm start: kappa_i <- warm * (last step's kappa_i, >= 0).
         parallel_for(*w.jobs, n, 4 * kGrain, [&](size_t b, size_t e) {
             for (size_t i = b; i < e; ++i) {
-                kappa[i] = warm * (smoothed ? (*smoothed)[i] : std::max(kappa[i], 0.0f));
+                kappa[i] = warm * std::max(kappa[i], 0.0f);
                 dk_[i] = kappa[i] / w.fluid.rho[i];
             }
         });
@@ -302,7 +302,7 @@ private:
         // would be applied over the long step, so the warm start is scaled by min(1, dt_last / dt); a 1 us
         // step in a tank at rest otherwise set it moving at 5x its settled speed.
         const float warm = last_dt_ > 0.0f ? std::min(last_dt_ / dt, 1.0f) : 1.0f;
-        return solve(w, vs_, w.attribute(kappa_v_), warm, &smoothed_kappa_v_, dt, 1.0f / dt, w.def.solver.max_divergence_error * rho0 / dt,
+        return solve(w, vs_, w.attribute(kappa_v_), warm, dt, 1.0f / dt, w.def.solver.max_divergence_error * rho0 / dt,
                      1, std::max(1, w.def.solver.max_iterations),
                      [&](size_t i) { return neighbor_count_[i] < min_neighbors_ ? kNoSource : density_rate(w, i, v); },
                      error);
@@ -323,7 +323,7 @@ private:
         // kappa over the long step: the dam break blew up that way at t = 0.82 s.
         const float ratio = last_dt_ > 0.0f ? std::min(last_dt_ / dt, 1.0f) : 1.0f;
         const float warm = 0.5f * ratio * ratio;
-        const int it = solve(w, vs_, w.attribute(kappa_), warm, nullptr, dt, 1.0f / (dt * dt), w.def.solver.max_density_error * rho0,
+        const int it = solve(w, vs_, w.attribute(kappa_), warm, dt, 1.0f / (dt * dt), w.def.solver.max_density_error * rho0,
                              min_iterations, max_iterations,
                              [&](size_t i) { return fraction * (start_density(w.fluid.rho[i], rho0) - rho0) + dt * density_rate(w, i, vs_); }, error);
         reached = error / rho0;
@@ -337,7 +337,6 @@ private:
     std::vector<Vec<D>> wall_hydro_;    // acceleration from the hydrostatic part of the wall pressure (m/s^2)
     std::vector<int> neighbor_count_;   // fluid + boundary neighbours
     std::vector<float> dk_;             // kappa increment / rho_i of the current iteration (m^5/(kg s^2))
-    std::vector<float> smoothed_kappa_v_; // Shepard-smoothed kappa^v of the last step (m^2/s^2)
     std::vector<Vec<D>> vs_;            // predicted velocity v*
     std::vector<double> partial_;       // per-chunk error sums
     std::vector<double> partial_res_;   // per-chunk residual sums
