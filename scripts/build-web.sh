@@ -4,25 +4,30 @@
 #      build-wasm-threads/ (pthreads + SIMD) and build-wasm-single/ (no threads, for hosts without COOP/COEP);
 #   2. the front end (web/index.html, web/js, web/css), its npm libraries (lil-gui, uPlot) and the shipped
 #      scenes with an index.
-# Environment: JOBS (parallel compile jobs, default 2), RIVULET_WEB_VARIANTS (default "threads single").
+# Environment: JOBS (parallel compile jobs, default 2), RIVULET_WEB_VARIANTS (default "threads single"),
+# RIVULET_WEB_BUILD_PREFIX (the module build folders are PREFIX-threads and PREFIX-single; default
+# build-wasm), RIVULET_WEB_OUT (the site; default build/web), RIVULET_WEB_CMAKE_ARGS (extra configure
+# arguments for a fresh build folder, e.g. -DRIVULET_WEB_EXTRA_FLAGS=... for an experiment).
 set -euo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"
 cd "$root"
 export NODE_PATH="${NODE_PATH:-/usr/share/nodejs}"   # Debian's emscripten needs it to find its node modules
 jobs="${JOBS:-2}"
 variants="${RIVULET_WEB_VARIANTS:-threads single}"
-out="$root/build/web"
+prefix="${RIVULET_WEB_BUILD_PREFIX:-$root/build-wasm}"
+out="${RIVULET_WEB_OUT:-$root/build/web}"
 
 for tool in emcmake emcc node npm; do
   command -v "$tool" >/dev/null || { echo "build-web: '$tool' not found; run scripts/install-deps.sh" >&2; exit 1; }
 done
 
 for variant in $variants; do
-  bdir="$root/build-wasm-$variant"
+  bdir="$prefix-$variant"
   threads=OFF; [ "$variant" = threads ] && threads=ON
   if [ ! -f "$bdir/CMakeCache.txt" ]; then
     echo "build-web: configuring $variant build in $bdir"
-    emcmake cmake -S "$root" -B "$bdir" -DCMAKE_BUILD_TYPE=Release -DRIVULET_WEB_THREADS=$threads >/dev/null
+    emcmake cmake -S "$root" -B "$bdir" -DCMAKE_BUILD_TYPE=Release -DRIVULET_WEB_THREADS=$threads \
+      ${RIVULET_WEB_CMAKE_ARGS:-} >/dev/null
   fi
   echo "build-web: compiling the $variant WebAssembly module"
   cmake --build "$bdir" -j "$jobs" --target rivulet_web
@@ -37,9 +42,9 @@ echo "build-web: assembling $out"
 rm -rf "$out.tmp"
 mkdir -p "$out.tmp/wasm" "$out.tmp/vendor" "$out.tmp/scenes"
 for variant in $variants; do
-  cp "build-wasm-$variant/bin/rivulet-$variant.js" "build-wasm-$variant/bin/rivulet-$variant.wasm" "$out.tmp/wasm/"
-  if [ -f "build-wasm-$variant/bin/rivulet-$variant.worker.js" ]; then
-    cp "build-wasm-$variant/bin/rivulet-$variant.worker.js" "$out.tmp/wasm/"
+  cp "$prefix-$variant/bin/rivulet-$variant.js" "$prefix-$variant/bin/rivulet-$variant.wasm" "$out.tmp/wasm/"
+  if [ -f "$prefix-$variant/bin/rivulet-$variant.worker.js" ]; then
+    cp "$prefix-$variant/bin/rivulet-$variant.worker.js" "$out.tmp/wasm/"
   fi
 done
 cp web/index.html web/bench.html "$out.tmp/"

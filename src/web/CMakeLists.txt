@@ -19,15 +19,34 @@ endif()
 # WebAssembly SIMD (math/simd.h's four lanes) and non-trapping float-to-int conversions (without them every
 # float -> int cast, e.g. a grid cell or a kernel-table bin, is a guarded sequence); the threads build adds
 # pthreads, which need COOP/COEP headers.
-set(RIVULET_WEB_FLAGS -fexceptions -msimd128 -mnontrapping-fptoint)
+set(RIVULET_WEB_FLAGS -msimd128 -mnontrapping-fptoint)
+# Experiments (scripts/build-web.sh's RIVULET_WEB_CMAKE_ARGS): extra compile flags (core and bindings) and
+# extra link flags, ;-separated.
+set(RIVULET_WEB_EXTRA_FLAGS "" CACHE STRING "Extra compile flags of the web module (;-separated)")
+set(RIVULET_WEB_EXTRA_LINK_FLAGS "" CACHE STRING "Extra link flags of the web module (;-separated)")
 if(RIVULET_WEB_THREADS)
   list(APPEND RIVULET_WEB_FLAGS -pthread)
   set(RIVULET_WEB_VARIANT threads)
 else()
   set(RIVULET_WEB_VARIANT single)
 endif()
-target_compile_options(rivulet PUBLIC ${RIVULET_WEB_FLAGS})
+target_compile_options(rivulet PUBLIC ${RIVULET_WEB_FLAGS} ${RIVULET_WEB_EXTRA_FLAGS})
+# A higher inlining threshold for the core: at clang's default the neighbour passes kept a call per
+# neighbour pair (the density pass's weight lambda, the viscosity pass's pair lambda), which V8 does not
+# inline either. With 1000: 42.1 -> 34.7 M instructions per step of the 10k 2D dam break in node
+# (callgrind, TurboFan), native 26.0 M; the module grows by 4%.
+target_compile_options(rivulet PRIVATE "SHELL:-mllvm -inline-threshold=1000")
 target_link_options(rivulet PUBLIC ${RIVULET_WEB_FLAGS})
+
+# C++ exceptions. Emscripten's exceptions (-fexceptions) are JavaScript ones: every call that a landing pad
+# covers (any call with a destructor in scope) goes out to JavaScript and back through an invoke_* wrapper,
+# and in the core that was the neighbour passes' grid queries (two per particle per pass: 9% of a 40k WCSPH
+# step in node's profiler). Only the loader (src/scene), the bindings (which catch) and simulation.cpp (the
+# core's one throw, SetupError) need them; the rest of the core is compiled without (Emscripten's default,
+# -fignore-exceptions: a throw still unwinds to the bindings' catch, without running the destructors of the
+# core frames it passes; in the core that is only std::bad_alloc when the 2 GB of memory run out).
+set_source_files_properties(${CMAKE_SOURCE_DIR}/src/rivulet/simulation.cpp DIRECTORY ${CMAKE_SOURCE_DIR}
+                            PROPERTIES COMPILE_OPTIONS -fexceptions)
 
 file(GLOB RIVULET_WEB_SCENE_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/scene/*.cpp)
 add_executable(rivulet_web bindings.cpp ${RIVULET_WEB_SCENE_SOURCES})
@@ -35,6 +54,7 @@ set_target_properties(rivulet_web PROPERTIES OUTPUT_NAME rivulet-${RIVULET_WEB_V
 target_include_directories(rivulet_web PRIVATE ${CMAKE_SOURCE_DIR}/src ${CMAKE_SOURCE_DIR}/src/rivulet
                            ${RIVULET_WEB_INCLUDE})
 target_link_libraries(rivulet_web PRIVATE rivulet)
+target_compile_options(rivulet_web PRIVATE -fexceptions)
 target_compile_definitions(rivulet_web PRIVATE RIVULET_SCENES_DIR="/scenes"
                            RIVULET_WEB_BUILD="${RIVULET_WEB_VARIANT}"
                            RIVULET_WEB_THREAD_COUNT=${RIVULET_WEB_THREAD_COUNT})
@@ -43,6 +63,7 @@ if(RIVULET_WEB_THREADS)
 endif()
 target_link_options(rivulet_web PRIVATE
   --bind
+  -fexceptions
   -sMODULARIZE=1
   -sEXPORT_NAME=createRivulet
   -sENVIRONMENT=web,worker,node
@@ -50,6 +71,7 @@ target_link_options(rivulet_web PRIVATE
   -sINITIAL_MEMORY=67108864
   -sMAXIMUM_MEMORY=2147483648
   -sEXPORTED_RUNTIME_METHODS=[]
+  ${RIVULET_WEB_EXTRA_LINK_FLAGS}
 )
 if(RIVULET_WEB_THREADS)
   # One pool worker per extra job thread, started with the module so no thread waits for a worker.

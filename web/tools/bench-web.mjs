@@ -4,7 +4,8 @@
 //
 //     node web/tools/bench-web.mjs [--sizes 10000,20000,40000] [--steps 10] [--repeats 5] [--out FILE]
 //
-// Needs build/web (make web) and the native CLI (make build; RIVULET_BIN overrides its path).
+// Needs build/web (make web; RIVULET_WEB_ROOT overrides it) and the native CLI (make build; RIVULET_BIN
+// overrides its path).
 import { execFileSync } from 'node:child_process';
 import { existsSync, mkdtempSync, rmSync, writeFileSync } from 'node:fs';
 import { cpus, tmpdir } from 'node:os';
@@ -52,7 +53,8 @@ function native(spacing, threads) {
   return { particles, stepsPerSecond: median(rates) };
 }
 
-const server = await serve({ root: join(root, 'build', 'web'), port: 0, host: '127.0.0.1', isolation: true });
+const webRoot = process.env.RIVULET_WEB_ROOT || join(root, 'build', 'web');
+const server = await serve({ root: webRoot, port: 0, host: '127.0.0.1', isolation: true });
 const base = `http://127.0.0.1:${server.address().port}/`;
 const profile = mkdtempSync(join(tmpdir(), 'rivulet-bench-'));
 const context = await chromium.launchPersistentContext(profile, {
@@ -94,8 +96,9 @@ const lines = [
   '## Browser (WebAssembly) versus native',
   '',
   `Measured ${new Date().toISOString().slice(0, 10)} on ${cpus().length} cores (${cpu}), ${chromeVersion} headless ` +
-  '(`--disable-gpu`), Emscripten 3.1.6 (-O3; both builds `-msimd128 -mnontrapping-fptoint`; threads build: `-pthread`, ' +
-  '2-thread job system; single build: serial job system), native CLI built by `make build` (Release). Command:',
+  '(`--disable-gpu`), Emscripten 3.1.6 (-O3; both builds `-msimd128 -mnontrapping-fptoint`, the core without ' +
+  '`-fexceptions` and with `-mllvm -inline-threshold=1000`; threads build: `-pthread`, 2-thread job system; ' +
+  'single build: serial job system), native CLI built by `make build` (Release). Command:',
   '',
   '    node web/tools/bench-web.mjs' + (sizes.join(',') !== '10000,20000,40000' ? ` --sizes ${sizes.join(',')}` : ''),
   '',
