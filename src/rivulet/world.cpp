@@ -382,8 +382,11 @@ void World<D>::compute_density(bool cache_gradient_factors) {
         auto weight_and_factor = [&](float r2, float& f) {
             if (!cache_gradient_factors) return T.value(r2);
             const float r = std::sqrt(r2);
-            f = r <= r_min ? 0.0f : W.derivative(r) / r;
-            return W.value(r);
+            if (r <= r_min) {  // the particle itself: no gradient
+                f = 0.0f;
+                return W.self_value();
+            }
+            return W.value_and_factor(r, f);
         };
         for (size_t i = b; i < e; ++i) {
             const Vec<D> xi = fluid.x[i];
@@ -436,30 +439,54 @@ void World<D>::apply_eos(bool with_boundary) {
 }
 
 // The artificial-viscosity pass of compute_non_pressure_accelerations() from the cached gradient factors:
-// the same terms without a square root or a spline evaluation per pair.
+// the same terms without a square root or a spline evaluation per pair, four listed pairs at a time
+// (math/simd.h lanes; the sign test on v_ij . x_ij is a lane select instead of a branch that the pairs
+// take about half of the time each way). Per pair (Monaghan 1992):
+//   a_i -= m Pi_ij grad W_ij,  Pi_ij = -alpha c0 h (v_ij . x_ij) / ((r^2 + 0.01 h^2) (rho_i + rho_j) / 2)
+// where v_ij . x_ij < 0, else 0; walls: rho0 V_b in place of m, v_b = 0, rho_i in place of the mean.
 template <int D>
 void World<D>::compute_artificial_viscosity_cached() {
     const float m = c.mass, rho0 = c.rest_density, h = c.h;
     const float c0 = c.eos.speed_of_sound;
+    const f32x4 zero = splat4(0.0f), eps = splat4(0.01f * h * h), half = splat4(0.5f);
+    const f32x4 fluid_scale = splat4(-c.alpha * c0 * h * m), wall_scale = splat4(-c.boundary_alpha * c0 * h * rho0);
     parallel_for(*jobs, fluid.size(), kGrain, [&](size_t b, size_t e) {
-        const size_t chunk = b / kGrain;
         for (size_t i = b; i < e; ++i) {
-            const Vec<D> vi = fluid.v[i];
-            const float rhoi = fluid.rho[i];
-            Vec<D> ai = c.gravity;
-            visit_factors(list_chunks_[chunk].data(), list_f_[chunk].data(), list_end_, i, fluid.x.data(),
-                          [&](uint32_t j, const Vec<D>& xij, float fk) {
-                              const float pi = artificial_viscosity_pi(xij, vi - fluid.v[j], length_squared(xij), h, c.alpha, c0,
-                                                                       0.5f * (rhoi + fluid.rho[j]));
-                              if (pi != 0.0f) ai -= (xij * fk) * (m * pi);
-                          });
-            if (c.boundary_alpha > 0.0f) {
-                visit_factors(boundary_list_chunks_[chunk].data(), boundary_list_f_[chunk].data(), boundary_list_end_, i,
-                              boundary.x.data(), [&](uint32_t k, const Vec<D>& xik, float fk) {
-                                  const float pi = artificial_viscosity_pi(xik, vi, length_squared(xik), h, c.boundary_alpha, c0, rhoi);
-                                  if (pi != 0.0f) ai -= (xik * fk) * (rho0 * boundary.volume[k] * pi);
-                              });
+            f32x4 vi[D], acc[D];
+            for (int d = 0; d < D; ++d) {
+                vi[d] = splat4(fluid.v[i][d]);
+                acc[d] = zero;
             }
+            const f32x4 rhoi = splat4(fluid.rho[i]);
+            for_each_listed_fluid_pair4(i, [&](const uint32_t* j, const f32x4 (&dx)[D], f32x4 F) {
+                               f32x4 vj[D];
+                               gather4<D>(fluid.v.data(), j, vj);
+                               const f32x4 rhoj = gather4(fluid.rho.data(), j);
+                               f32x4 vx = zero, r2 = zero;
+                               for (int d = 0; d < D; ++d) {
+                                   vx += (vi[d] - vj[d]) * dx[d];
+                                   r2 += dx[d] * dx[d];
+                               }
+                               // m Pi_ij F, with m and -alpha c0 h folded into fluid_scale.
+                               const f32x4 w = fluid_scale * vx * F / ((r2 + eps) * (half * (rhoi + rhoj)));
+                               const f32x4 wv = select4(vx < zero, w, zero);
+                               for (int d = 0; d < D; ++d) acc[d] -= dx[d] * wv;
+                           });
+            if (c.boundary_alpha > 0.0f) {
+                for_each_listed_boundary_pair4(i, [&](const uint32_t* k, const f32x4 (&dx)[D], f32x4 F) {
+                                   const f32x4 vol = gather4(boundary.volume.data(), k);
+                                   f32x4 vx = zero, r2 = zero;
+                                   for (int d = 0; d < D; ++d) {
+                                       vx += vi[d] * dx[d];
+                                       r2 += dx[d] * dx[d];
+                                   }
+                                   const f32x4 w = wall_scale * vol * vx * F / ((r2 + eps) * rhoi);
+                                   const f32x4 wv = select4(vx < zero, w, zero);
+                                   for (int d = 0; d < D; ++d) acc[d] -= dx[d] * wv;
+                               });
+            }
+            Vec<D> ai = c.gravity;
+            for (int d = 0; d < D; ++d) ai[d] += sum4(acc[d]);
             fluid.a[i] = ai;
         }
     });

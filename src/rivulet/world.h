@@ -13,6 +13,7 @@
 #include "eos/equation_of_state.h"
 #include "kernels/kernel.h"
 #include "kernels/kernel_table.h"
+#include "math/simd.h"
 #include "math/vec.h"
 #include "neighbors/list_buffer.h"
 #include "neighbors/range_scan.h"
@@ -214,6 +215,21 @@ public:
         visit_factors(boundary_list_chunks_[i / kGrain].data(), boundary_list_f_[i / kGrain].data(), boundary_list_end_, i,
                       boundary.x.data(), [&](uint32_t b, const Vec<D>& xib, float fk) { f(b, xib * fk); });
     }
+    /// Calls f(j, dx, F) for the listed fluid neighbours of fluid particle i four at a time (cached factors
+    /// only), for vectorised sweeps (math/simd.h): j points at four neighbour indices, dx[d] holds their four
+    /// x_i - x_j components and F their four F = W'(r)/r, so grad_i W = dx F lane by lane. i itself is
+    /// among them (dx = 0, F = 0), and a last group of fewer than four is padded with F = 0 lanes whose
+    /// index is valid: sums of gradient terms need no test.
+    template <class F>
+    void for_each_listed_fluid_pair4(size_t i, F&& f) const {
+        visit_pairs4(list_chunks_[i / kGrain].data(), list_f_[i / kGrain].data(), list_end_, i, fluid.x.data(), f);
+    }
+    /// The same for the boundary neighbours of fluid particle i (indices into the boundary arrays).
+    template <class F>
+    void for_each_listed_boundary_pair4(size_t i, F&& f) const {
+        visit_pairs4(boundary_list_chunks_[i / kGrain].data(), boundary_list_f_[i / kGrain].data(), boundary_list_end_,
+                     i, boundary.x.data(), f);
+    }
     /// Number of listed fluid (self included) and boundary neighbours of fluid particle i (valid lists only).
     uint32_t listed_fluid_count(size_t i) const { return list_end_[i] - (i % kGrain == 0 ? 0u : list_end_[i - 1]); }
     /// See listed_fluid_count.
@@ -268,6 +284,36 @@ private:
             const uint32_t j = index[k];
             f(j, xi - xs[j], factor[k]);
         }
+    }
+    // Four listed pairs at a time for the vectorised sweeps: f(j, F) with j pointing at four neighbour indices
+    // and F their four factors. A last group of fewer than four is padded with copies of its first entry
+    // with F = 0 (a zero gradient; the index stays valid for the array it indexes).
+    template <class F>
+    void visit_factors4(const uint32_t* index, const float* factor, const std::vector<uint32_t>& ends, size_t i,
+                        F&& f) const {
+        uint32_t k = i % kGrain == 0 ? 0u : ends[i - 1];
+        const uint32_t e = ends[i];
+        for (; k + 4 <= e; k += 4) f(index + k, load4(factor + k));
+        if (k == e) return;
+        uint32_t j[4] = {index[k], index[k], index[k], index[k]};
+        float fk[4] = {0.0f, 0.0f, 0.0f, 0.0f};
+        for (uint32_t l = 0; k + l < e; ++l) {
+            j[l] = index[k + l];
+            fk[l] = factor[k + l];
+        }
+        f(j, load4(fk));
+    }
+    template <class F>
+    void visit_pairs4(const uint32_t* index, const float* factor, const std::vector<uint32_t>& ends, size_t i,
+                      const Vec<D>* xs, F&& f) const {
+        f32x4 xi[D];
+        for (int d = 0; d < D; ++d) xi[d] = splat4(fluid.x[i][d]);
+        visit_factors4(index, factor, ends, i, [&](const uint32_t* j, f32x4 fk) {
+            f32x4 dx[D];
+            gather4<D>(xs, j, dx);
+            for (int d = 0; d < D; ++d) dx[d] = xi[d] - dx[d];
+            f(j, dx, fk);
+        });
     }
     void compute_artificial_viscosity_cached();
     void build_particles();

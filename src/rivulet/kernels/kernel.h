@@ -80,6 +80,32 @@ public:
         return -sigma_ * inv_H_ * 20.0f * s * t * t * t;
     }
 
+    /// W(r) (1/m^D) and, in `factor`, F = W'(r) / r (1/m^(D+2)), so grad_i W = (x_i - x_j) F, for 0 < r:
+    /// one evaluation of q and one branch for both, and no division where r cancels (the spline's inner
+    /// part, all of Wendland's). Equal to value(r) and derivative(r) / r up to float rounding.
+    float value_and_factor(float r, float& factor) const {
+        const float s = r * inv_H_;
+        if (s >= 1.0f) {
+            factor = 0.0f;
+            return 0.0f;
+        }
+        if (type_ == KernelType::cubic_spline) {
+            const float q = 2.0f * s;
+            const float dq = 2.0f * inv_H_;
+            if (q < 1.0f) {
+                // W'(r) / r = sigma dq (-3 q + 2.25 q^2) / r with q / r = dq.
+                factor = sigma_ * dq * dq * (-3.0f + 2.25f * q);
+                return sigma_ * (1.0f - 1.5f * q * q + 0.75f * q * q * q);
+            }
+            const float t = 2.0f - q;
+            factor = -sigma_ * dq * 0.75f * t * t / r;
+            return sigma_ * 0.25f * t * t * t;
+        }
+        const float t = 1.0f - s;
+        const float t2 = t * t;
+        factor = -sigma_ * inv_H_ * inv_H_ * 20.0f * t2 * t;  // s / r = 1 / H
+        return sigma_ * t2 * t2 * (1.0f + 4.0f * s);
+    }
     /// Gradient with respect to x_i of W(|x_i - x_j|), given xij = x_i - x_j and r = |xij| (1/m^(D+1)).
     Vec<D> gradient(const Vec<D>& xij, float r) const {
         if (r <= 1e-12f * H_) return Vec<D>{};

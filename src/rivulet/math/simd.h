@@ -44,6 +44,24 @@ inline unsigned lane_mask(i32x4 m) {
 #endif
 }
 
+/// Lane k of a where lane k of the comparison result m is true, else lane k of b.
+inline f32x4 select4(i32x4 m, f32x4 a, f32x4 b) {
+    const i32x4 r = (m & reinterpret_cast<i32x4>(a)) | (~m & reinterpret_cast<i32x4>(b));
+    return reinterpret_cast<f32x4>(r);
+}
+
+/// Sum of the four lanes.
+inline float sum4(f32x4 v) { return (v[0] + v[1]) + (v[2] + v[3]); }
+
+/// The four floats s[j[0]], ..., s[j[3]].
+inline f32x4 gather4(const float* s, const uint32_t* j) { return f32x4{s[j[0]], s[j[1]], s[j[2]], s[j[3]]}; }
+
+/// Component d of the four vectors xs[j[0]], ..., xs[j[3]] in out[d], for d < D (any V with operator[]).
+template <int D, class V>
+inline void gather4(const V* xs, const uint32_t* j, f32x4 (&out)[D]) {
+    for (int d = 0; d < D; ++d) out[d] = f32x4{xs[j[0]][d], xs[j[1]][d], xs[j[2]][d], xs[j[3]][d]};
+}
+
 /// Index of the lowest set bit of a non-zero lane mask.
 inline unsigned lowest_lane(unsigned mask) { return static_cast<unsigned>(__builtin_ctz(mask)); }
 
