@@ -176,13 +176,16 @@ private:
         const float guard = 1e-6f * rest_sq;
         parallel_for(*w.jobs, w.fluid.size(), kGrain, [&](size_t b, size_t e) {
             for (size_t i = b; i < e; ++i) {
-                Vec<D> gf{}, gb{};
-                float sq = 0.0f;
-                neighbors_.for_fluid(i, [&](uint32_t, const Vec<D>& g) {
-                    const Vec<D> mg = g * m;
-                    gf += mg;
-                    sq += length_squared(mg);
+                f32x4 gf4[D] = {}, sq4 = splat4(0.0f);
+                neighbors_.for_fluid4(i, [&](const uint32_t*, const f32x4 (&g)[D]) {
+                    for (int d = 0; d < D; ++d) {
+                        gf4[d] += g[d];
+                        sq4 += g[d] * g[d];
+                    }
                 });
+                Vec<D> gf{}, gb{};
+                for (int d = 0; d < D; ++d) gf[d] = m * sum4(gf4[d]);
+                const float sq = m * m * sum4(sq4);
                 Vec<D> hydro{};
                 const Vec<D> xi = w.fluid.x[i];
                 neighbors_.for_boundary(i, [&](uint32_t k, const Vec<D>& g) {
@@ -205,9 +208,14 @@ private:
     float density_rate(const World<D>& w, size_t i, const std::vector<Vec<D>>& u) const {
         const float m = w.c.mass;
         const Vec<D> ui = u[i];
-        float s = 0.0f;
-        neighbors_.for_fluid(i, [&](uint32_t j, const Vec<D>& g) { s += dot(ui - u[j], g); });
-        return m * s + dot(ui, gb_[i]);
+        f32x4 ui4[D], s = splat4(0.0f);
+        for (int d = 0; d < D; ++d) ui4[d] = splat4(ui[d]);
+        neighbors_.for_fluid4(i, [&](const uint32_t* j, const f32x4 (&g)[D]) {
+            f32x4 uj[D];
+            gather4<D>(u.data(), j, uj);
+            for (int d = 0; d < D; ++d) s += (ui4[d] - uj[d]) * g[d];
+        });
+        return m * sum4(s) + dot(ui, gb_[i]);
     }
 
     // v_i -= dt [ sum_j m (k_i/rho_i + k_j/rho_j) grad W_ij + 2 k_i/rho_i g_b ] for the increments
@@ -217,11 +225,14 @@ private:
         parallel_for(*w.jobs, w.fluid.size(), kGrain, [&](size_t b, size_t e) {
             for (size_t i = b; i < e; ++i) {
                 const float ki = dk_[i];
-                Vec<D> dv = gb_[i] * (2.0f * ki);
-                neighbors_.for_fluid(i, [&](uint32_t j, const Vec<D>& g) {
-                    const float sum = ki + dk_[j];
-                    dv += g * (m * sum);
+                const f32x4 ki4 = splat4(ki);
+                f32x4 acc[D] = {};
+                neighbors_.for_fluid4(i, [&](const uint32_t* j, const f32x4 (&g)[D]) {
+                    const f32x4 sum = ki4 + gather4(dk_.data(), j);
+                    for (int d = 0; d < D; ++d) acc[d] += g[d] * sum;
                 });
+                Vec<D> dv = gb_[i] * (2.0f * ki);
+                for (int d = 0; d < D; ++d) dv[d] += m * sum4(acc[d]);
                 u[i] -= dv * dt;
             }
         });
