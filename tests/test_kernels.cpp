@@ -118,3 +118,44 @@ TEST(Kernels, TableMatchesKernel) {
         check_table<3>(type);
     }
 }
+
+// The four-lane evaluation of the density pass (Kernel::value_and_factor4) against value(r) and
+// derivative(r) / r, lane by lane, over the whole support and past it. The two differ only in float
+// rounding (r cancels analytically in the inner piece instead of being divided out), so the bound is a few
+// float ulps of the largest value: 1e-6 relative. A wrong piece, a swapped lane or a missing cut-off at H
+// is off by 10% or more.
+template <int D>
+void check_four_lanes(KernelType type) {
+    const float H = 0.02f;
+    const Kernel<D> w(type, H);
+    const float max_value = w.self_value();
+    float max_factor = 0.0f;
+    for (int k = 1; k <= 1000; ++k) {
+        const float r = H * k / 1000.0f;
+        max_factor = std::max(max_factor, std::abs(w.derivative(r) / r));
+    }
+    double worst_value = 0.0, worst_factor = 0.0;
+    for (int k = 0; k < 4000; k += 4) {
+        f32x4 r;
+        for (int l = 0; l < 4; ++l) r[l] = H * (1e-3f + 1.2f * (k + l) / 4000.0f);  // to 1.2 H
+        f32x4 f;
+        const f32x4 v = w.value_and_factor4(r, f);
+        for (int l = 0; l < 4; ++l) {
+            worst_value = std::max(worst_value, std::abs(v[l] - static_cast<double>(w.value(r[l]))) / max_value);
+            worst_factor = std::max(worst_factor, std::abs(f[l] - static_cast<double>(w.derivative(r[l])) / r[l]) / max_factor);
+            if (r[l] >= H) {
+                EXPECT_EQ(v[l], 0.0f);
+                EXPECT_EQ(f[l], 0.0f);
+            }
+        }
+    }
+    EXPECT_LT(worst_value, 1e-6) << "D = " << D;
+    EXPECT_LT(worst_factor, 1e-6) << "D = " << D;
+}
+
+TEST(Kernels, FourLaneValueAndFactorMatchScalar) {
+    for (KernelType type : kTypes) {
+        check_four_lanes<2>(type);
+        check_four_lanes<3>(type);
+    }
+}

@@ -375,44 +375,68 @@ void World<D>::compute_density(bool cache_gradient_factors) {
         // gradient factors are cached for a projection solver. The tables' 1e-6 differences were measured to
         // flip PCISPH's and IISPH's tank at rest (0.1% tolerance) into steps stuck at the iteration limit (109
         // and 121 of 201) and DFSPH's box-obstacle case over its 10% compression bound (10.33%): those solvers
-        // sit on knife edges there (docs/solvers.md), and their sweeps, not this pass, dominate their cost.
-        // (Batching hits and evaluating the spline four at a time: 2% faster on DFSPH, within noise; not kept.)
+        // sit on knife edges there (docs/solvers.md). The spline is evaluated for the four candidates of a
+        // group with a hit at once (Kernel::value_and_factor4: no branch per pair, whose two pieces the pairs
+        // take about equally often); the sums are made hit by hit, in the candidates' order.
         const KernelTable<D>& T = c.kernel_table;
-        const float r_min = 1e-12f * c.H;
-        auto weight_and_factor = [&](float r2, float& f) {
-            if (!cache_gradient_factors) return T.value(r2);
-            const float r = std::sqrt(r2);
-            if (r <= r_min) {  // the particle itself: no gradient
-                f = 0.0f;
-                return W.self_value();
-            }
-            return W.value_and_factor(r, f);
-        };
+        const f32x4 r_min = splat4(1e-12f * c.H), zero = splat4(0.0f);
         for (size_t i = b; i < e; ++i) {
             const Vec<D> xi = fluid.x[i];
             float fluid_sum = 0.0f, boundary_sum = 0.0f;
-            grid.for_each_range(xi, [&](uint32_t rb, uint32_t re) {
-                list.reserve_more(re - rb);
-                if (cache_gradient_factors) lf.reserve_more(re - rb);
-                scan_range(fluid_soa_, rb, re, xi, H2, [&](uint32_t j, float r2) {
-                    float f = 0.0f;
-                    fluid_sum += weight_and_factor(r2, f);
-                    list.append(j);
-                    if (cache_gradient_factors) lf.append(f);
+            if (cache_gradient_factors) {
+                grid.for_each_range(xi, [&](uint32_t rb, uint32_t re) {
+                    list.reserve_more(re - rb);
+                    lf.reserve_more(re - rb);
+                    scan_range4(fluid_soa_, rb, re, xi, H2, [&](uint32_t j, f32x4 r2, unsigned hits) {
+                        const f32x4 r = sqrt4(r2);
+                        f32x4 f;
+                        const f32x4 w = W.value_and_factor4(r, f);
+                        f = select4(r > r_min, f, zero);  // the particle itself: no gradient
+                        for (; hits; hits &= hits - 1) {
+                            const unsigned k = lowest_lane(hits);
+                            fluid_sum += w[k];
+                            list.append(j + k);
+                            lf.append(f[k]);
+                        }
+                    });
                 });
-            });
+            } else {
+                grid.for_each_range(xi, [&](uint32_t rb, uint32_t re) {
+                    list.reserve_more(re - rb);
+                    scan_range(fluid_soa_, rb, re, xi, H2, [&](uint32_t j, float r2) {
+                        fluid_sum += T.value(r2);
+                        list.append(j);
+                    });
+                });
+            }
             list_end_[i] = static_cast<uint32_t>(list.size());
-            boundary.grid.for_each_range(xi, [&](uint32_t rb, uint32_t re) {
-                blist.reserve_more(re - rb);
-                if (cache_gradient_factors) blf.reserve_more(re - rb);
-                scan_range(boundary.soa, rb, re, xi, H2, [&](uint32_t k, float r2) {
-                    float f = 0.0f;
-                    boundary_sum += boundary.volume[k] * weight_and_factor(r2, f);
-                    blist.append(k);
-                    __atomic_store_n(wet + k, uint8_t{1}, __ATOMIC_RELAXED);  // other threads store the same 1
-                    if (cache_gradient_factors) blf.append(f);
+            if (cache_gradient_factors) {
+                boundary.grid.for_each_range(xi, [&](uint32_t rb, uint32_t re) {
+                    blist.reserve_more(re - rb);
+                    blf.reserve_more(re - rb);
+                    scan_range4(boundary.soa, rb, re, xi, H2, [&](uint32_t k0, f32x4 r2, unsigned hits) {
+                        f32x4 f;
+                        const f32x4 w = W.value_and_factor4(sqrt4(r2), f);  // r > 0: walls are apart from fluid
+                        for (; hits; hits &= hits - 1) {
+                            const unsigned l = lowest_lane(hits);
+                            const uint32_t k = k0 + l;
+                            boundary_sum += boundary.volume[k] * w[l];
+                            blist.append(k);
+                            __atomic_store_n(wet + k, uint8_t{1}, __ATOMIC_RELAXED);  // other threads store the same 1
+                            blf.append(f[l]);
+                        }
+                    });
                 });
-            });
+            } else {
+                boundary.grid.for_each_range(xi, [&](uint32_t rb, uint32_t re) {
+                    blist.reserve_more(re - rb);
+                    scan_range(boundary.soa, rb, re, xi, H2, [&](uint32_t k, float r2) {
+                        boundary_sum += boundary.volume[k] * T.value(r2);
+                        blist.append(k);
+                        __atomic_store_n(wet + k, uint8_t{1}, __ATOMIC_RELAXED);  // other threads store the same 1
+                    });
+                });
+            }
             boundary_list_end_[i] = static_cast<uint32_t>(blist.size());
             fluid.rho[i] = m * fluid_sum + rho0 * boundary_sum;
         }

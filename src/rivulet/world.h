@@ -297,10 +297,15 @@ private:
         if (k == e) return;
         uint32_t j[4] = {index[k], index[k], index[k], index[k]};
         float fk[4] = {0.0f, 0.0f, 0.0f, 0.0f};
-        for (uint32_t l = 0; k + l < e; ++l) {
-            j[l] = index[k + l];
-            fk[l] = factor[k + l];
+        // A fixed trip count with a test, not `l < e - k`: GCC turns that variable-length copy into two
+        // memcpy library calls (2.5% of a DFSPH step).
+        for (uint32_t l = 1; l < 4; ++l) {
+            if (k + l < e) {
+                j[l] = index[k + l];
+                fk[l] = factor[k + l];
+            }
         }
+        fk[0] = factor[k];
         f(j, load4(fk));
     }
     template <class F>

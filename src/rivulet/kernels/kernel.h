@@ -11,6 +11,7 @@
 #pragma once
 #include <cmath>
 
+#include "math/simd.h"
 #include "math/vec.h"
 
 namespace rivulet {
@@ -80,31 +81,35 @@ public:
         return -sigma_ * inv_H_ * 20.0f * s * t * t * t;
     }
 
-    /// W(r) (1/m^D) and, in `factor`, F = W'(r) / r (1/m^(D+2)), so grad_i W = (x_i - x_j) F, for 0 < r:
-    /// one evaluation of q and one branch for both, and no division where r cancels (the spline's inner
-    /// part, all of Wendland's). Equal to value(r) and derivative(r) / r up to float rounding.
-    float value_and_factor(float r, float& factor) const {
-        const float s = r * inv_H_;
-        if (s >= 1.0f) {
-            factor = 0.0f;
-            return 0.0f;
-        }
+    /// W(r) (1/m^D) for four distances r > 0 at once (math/simd.h lanes) and, in `factor`, F = W'(r) / r
+    /// (1/m^(D+2)), so grad_i W = (x_i - x_j) F. Both spline pieces are evaluated and each lane's selected
+    /// (no branch per pair), and r cancels where it can (the spline's inner piece, all of Wendland's: no
+    /// division). Lanes with r >= H give 0. Equal to value(r) and derivative(r) / r up to float rounding.
+    f32x4 value_and_factor4(f32x4 r, f32x4& factor) const {
+        const f32x4 zero = splat4(0.0f), one = splat4(1.0f);
+        const f32x4 s = r * splat4(inv_H_);
+        const i32x4 inside = s < one;
+        const f32x4 sigma = splat4(sigma_);
+        f32x4 w, f;
         if (type_ == KernelType::cubic_spline) {
-            const float q = 2.0f * s;
+            const f32x4 q = s + s;
             const float dq = 2.0f * inv_H_;
-            if (q < 1.0f) {
-                // W'(r) / r = sigma dq (-3 q + 2.25 q^2) / r with q / r = dq.
-                factor = sigma_ * dq * dq * (-3.0f + 2.25f * q);
-                return sigma_ * (1.0f - 1.5f * q * q + 0.75f * q * q * q);
-            }
-            const float t = 2.0f - q;
-            factor = -sigma_ * dq * 0.75f * t * t / r;
-            return sigma_ * 0.25f * t * t * t;
+            const f32x4 t = splat4(2.0f) - q;
+            const i32x4 inner = q < one;
+            const f32x4 w_in = sigma * (one - splat4(1.5f) * q * q + splat4(0.75f) * q * q * q);
+            const f32x4 f_in = splat4(sigma_ * dq * dq) * (splat4(-3.0f) + splat4(2.25f) * q);
+            const f32x4 w_out = sigma * splat4(0.25f) * t * t * t;
+            const f32x4 f_out = splat4(-sigma_ * dq * 0.75f) * t * t / r;
+            w = select4(inner, w_in, w_out);
+            f = select4(inner, f_in, f_out);
+        } else {
+            const f32x4 t = one - s;
+            const f32x4 t2 = t * t;
+            w = sigma * t2 * t2 * (one + splat4(4.0f) * s);
+            f = splat4(-sigma_ * inv_H_ * inv_H_ * 20.0f) * t2 * t;
         }
-        const float t = 1.0f - s;
-        const float t2 = t * t;
-        factor = -sigma_ * inv_H_ * inv_H_ * 20.0f * t2 * t;  // s / r = 1 / H
-        return sigma_ * t2 * t2 * (1.0f + 4.0f * s);
+        factor = select4(inside, f, zero);
+        return select4(inside, w, zero);
     }
     /// Gradient with respect to x_i of W(|x_i - x_j|), given xij = x_i - x_j and r = |xij| (1/m^(D+1)).
     Vec<D> gradient(const Vec<D>& xij, float r) const {

@@ -7,6 +7,7 @@
 //     unsigned hits = lane_mask(d * d < splat4(r2_max));   // bit k set where lane k passed
 //     for (; hits; hits &= hits - 1) use(j + lowest_lane(hits));
 #pragma once
+#include <cmath>
 #include <cstdint>
 #include <cstring>
 
@@ -60,6 +61,23 @@ inline f32x4 gather4(const float* s, const uint32_t* j) { return f32x4{s[j[0]], 
 template <int D, class V>
 inline void gather4(const V* xs, const uint32_t* j, f32x4 (&out)[D]) {
     for (int d = 0; d < D; ++d) out[d] = f32x4{xs[j[0]][d], xs[j[1]][d], xs[j[2]][d], xs[j[3]][d]};
+}
+
+/// The comparison-style mask (-1 / 0 per lane) of the lane bits `bits` (bit k for lane k).
+inline i32x4 lanes_of(unsigned bits) {
+    return i32x4{-static_cast<int32_t>(bits & 1u), -static_cast<int32_t>((bits >> 1) & 1u),
+                 -static_cast<int32_t>((bits >> 2) & 1u), -static_cast<int32_t>((bits >> 3) & 1u)};
+}
+
+/// Lane-wise square root.
+inline f32x4 sqrt4(f32x4 v) {
+#if defined(__SSE2__)
+    return reinterpret_cast<f32x4>(_mm_sqrt_ps(reinterpret_cast<__m128>(v)));
+#elif defined(__wasm_simd128__)
+    return reinterpret_cast<f32x4>(wasm_f32x4_sqrt(reinterpret_cast<v128_t>(v)));
+#else
+    return f32x4{std::sqrt(v[0]), std::sqrt(v[1]), std::sqrt(v[2]), std::sqrt(v[3])};
+#endif
 }
 
 /// Index of the lowest set bit of a non-zero lane mask.

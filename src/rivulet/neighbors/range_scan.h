@@ -80,4 +80,30 @@ inline void scan_range(const SoaPositions<D>& p, uint32_t b, uint32_t e, const V
     }
 }
 
+/// The same test, reported four candidates at a time for a vectorised use of the hits: f(j, r2, hits) for
+/// every group of four candidates j, ..., j + 3 in [b, e) with at least one hit, r2 holding their four
+/// squared distances and bit k of `hits` set where candidate j + k is in [b, e) and within r2_max. Lanes
+/// without a hit hold arbitrary (finite) distances.
+template <int D, class F>
+inline void scan_range4(const SoaPositions<D>& p, uint32_t b, uint32_t e, const Vec<D>& xi, float r2_max, F&& f) {
+    const float* xs[D];
+    f32x4 centre[D];
+    for (int a = 0; a < D; ++a) {
+        xs[a] = p.axis[a].data();
+        centre[a] = splat4(xi[a]);
+    }
+    const f32x4 limit = splat4(r2_max);
+    for (uint32_t j = b; j < e; j += 4) {
+        f32x4 d = centre[0] - load4(xs[0] + j);
+        f32x4 r2 = d * d;
+        for (int a = 1; a < D; ++a) {
+            d = centre[a] - load4(xs[a] + j);
+            r2 += d * d;
+        }
+        unsigned hits = lane_mask(r2 < limit);
+        if (e - j < 4) hits &= (1u << (e - j)) - 1u;  // the lanes past e are later particles or padding
+        if (hits) f(j, r2, hits);
+    }
+}
+
 }  // namespace rivulet
