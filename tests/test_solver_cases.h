@@ -406,4 +406,49 @@ inline void obstacle_2d_case(const std::string& solver) {
     EXPECT_LT(worst_density, 0.1);
 }
 
+/// solver.cache_gradients = false (W'(r)/r recomputed at every visit instead of kept per listed pair) must
+/// give the run that the kept factors give, with less memory: a 3D dam break (a/10, 2000 particles, walls
+/// and the collapse) for 150 steps both ways. The recomputation evaluates the same expression on the same
+/// offsets (Kernel::value_and_factor4 on the distance summed over the axes in order), so on this build the
+/// runs are identical to the bit; the tolerance, 1e-6 of a spacing, only leaves room for a compiler that
+/// contracts the two sites' multiply-adds differently (differences of a float ulp that the dynamics may
+/// amplify over the steps). A wrong factor (a missing lane, a stale offset) moves particles by far more.
+inline void recomputed_gradients_case(const std::string& solver) {
+    const double a = 0.146;
+    rivulet::SimulationDef def;
+    def.description = "3D dam break, kept against recomputed gradient factors";
+    def.dimension = 3;
+    def.particle_spacing = a / 10.0;
+    def.gravity = {0.0, -kGravity, 0.0};
+    def.domain.min = {0.0, 0.0, 0.0};
+    def.domain.max = {4.0 * a, 0.35, a};
+    rivulet::FluidBlockDef column;
+    column.min = {0.0, 0.0, 0.0};
+    column.max = {a, 2.0 * a, a};
+    def.fluid_blocks = {column};
+    def.fluid.viscosity.model = "artificial";
+    def.fluid.viscosity.alpha = 0.02;
+    def.solver.name = solver;
+    rivulet::ThreadPoolJobSystem pool(2);
+    rivulet::Simulation kept(def, &pool);
+    def.solver.cache_gradients = false;
+    rivulet::Simulation recomputed(def, &pool);
+    for (int k = 0; k < 150; ++k) {
+        const rivulet::StepResult r1 = kept.step(), r2 = recomputed.step();
+        ASSERT_TRUE(r1.ok) << r1.message;
+        ASSERT_TRUE(r2.ok) << r2.message;
+    }
+    ASSERT_EQ(kept.fluid_count(), recomputed.fluid_count());
+    double worst = 0.0;
+    for (size_t k = 0; k < 3 * kept.fluid_count(); ++k)
+        worst = std::max(worst, static_cast<double>(std::abs(kept.positions()[k] - recomputed.positions()[k])));
+    std::printf("[%s gradients] after %llu steps (t = %.3f s): largest position difference %.3e m; memory %zu B kept, "
+                "%zu B recomputed\n",
+                solver.c_str(), static_cast<unsigned long long>(kept.step_count()), kept.time(), worst,
+                kept.memory_bytes(), recomputed.memory_bytes());
+    EXPECT_DOUBLE_EQ(kept.time(), recomputed.time());
+    EXPECT_LE(worst, 1e-6 * def.particle_spacing);
+    EXPECT_LT(recomputed.memory_bytes(), kept.memory_bytes());
+}
+
 }  // namespace rivulet_solver_cases

@@ -71,4 +71,6 @@ TEST(SolverDfsph, TinyStepThenFullStepKeepsATankAtRest) {
     EXPECT_LT(fastest, 2.0 * std::max(fastest_control, 0.01));
 }
 
+TEST(SolverDfsph, RecomputedGradientFactorsGiveTheSameRun) { recomputed_gradients_case("dfsph"); }
+
 }  // namespace

@@ -25,4 +25,6 @@ TEST(SolverIisph, MoreIterationsLowerTheDensityError) { convergence_case("iisph"
 // 2 threads).
 TEST(SolverIisph, NoLeakageNoExplosion2DWithObstacle) { obstacle_2d_case("iisph"); }
 
+TEST(SolverIisph, RecomputedGradientFactorsGiveTheSameRun) { recomputed_gradients_case("iisph"); }
+
 }  // namespace

@@ -260,6 +260,11 @@ std::vector<ParamDecl> make_simulation_parameters() {
     p.push_back(real<D>("solver.max_divergence_error", "1", 0, 10, true,
                         "DFSPH divergence-free solver target: mean density change rate times dt, as a fraction of rest density, per step.", true,
                         [](auto& d) -> auto& { return d.solver.max_divergence_error; }));
+    p.push_back(boolean<D>("solver.cache_gradients",
+                           "Iterative solvers: keep the kernel gradient factor W'(r)/r of every listed neighbour pair "
+                           "for the step (4 bytes per pair, ~150 B per 3D particle) instead of recomputing it at every "
+                           "visit; false gives the same results with less memory and ~25% more time per DFSPH step.",
+                           true, [](auto& d) -> auto& { return d.solver.cache_gradients; }));
     p.push_back(integer<D>("solver.min_iterations", "", 0, 10000, "Iterative solvers: fewest iterations per step.",
                            true, [](auto& d) -> auto& { return d.solver.min_iterations; }));
     p.push_back(integer<D>("solver.max_iterations", "", 1, 10000, "Iterative solvers: most iterations per step.",

@@ -85,6 +85,7 @@ struct SolverDef {
     int min_iterations = 2;             ///< Iterative solvers: minimum iterations per step.
     int max_iterations = 100;           ///< Iterative solvers: maximum iterations per step.
     double blowup_density_error = 0.3;  ///< A density error above this (fraction) stops the run as exploded.
+    bool cache_gradients = true;        ///< Iterative solvers: keep W'(r)/r per listed pair (4 B) instead of recomputing it per visit.
     PbfDef pbf;                         ///< Position based fluids settings.
 };
 

@@ -345,8 +345,14 @@ void World<D>::compute_density(bool cache_gradient_factors) {
     list_end_.resize(n);
     boundary_list_chunks_.resize(chunk_count(n, kGrain));
     boundary_list_end_.resize(n);
-    factors_cached_ = cache_gradient_factors;
-    if (cache_gradient_factors) {
+    exact_factors_ = cache_gradient_factors;
+    const bool store = cache_gradient_factors && def.solver.cache_gradients;
+    if (factors_stored_ && !store) {  // switched off: give the memory back
+        for (auto& l : list_f_) l = ListBuffer<float>();
+        for (auto& l : boundary_list_f_) l = ListBuffer<float>();
+    }
+    factors_stored_ = store;
+    if (cache_gradient_factors) {  // one (possibly empty) factor buffer per chunk, for the visitors' pointers
         list_f_.resize(chunk_count(n, kGrain));
         boundary_list_f_.resize(chunk_count(n, kGrain));
     }
@@ -365,7 +371,7 @@ void World<D>::compute_density(bool cache_gradient_factors) {
         std::swap(blist, boundary_list_chunks_[chunk]);
         list.clear();
         blist.clear();
-        if (cache_gradient_factors) {
+        if (store) {
             std::swap(lf, list_f_[chunk]);
             std::swap(blf, boundary_list_f_[chunk]);
             lf.clear();
@@ -386,18 +392,23 @@ void World<D>::compute_density(bool cache_gradient_factors) {
             if (cache_gradient_factors) {
                 grid.for_each_range(xi, [&](uint32_t rb, uint32_t re) {
                     list.reserve_more(re - rb);
-                    lf.reserve_more(re - rb);
+                    if (store) lf.reserve_more(re - rb);
                     scan_range4(fluid_soa_, rb, re, xi, H2, [&](uint32_t j, f32x4 r2, unsigned hits) {
                         const f32x4 r = sqrt4(r2);
                         f32x4 f;
                         const f32x4 w = W.value_and_factor4(r, f);
                         f = select4(r > r_min, f, zero);  // the particle itself: no gradient
+                        // The sum in a local: through the captured reference it stayed in memory (the
+                        // appends store floats the compiler cannot tell apart from it), a store-to-load
+                        // chain per hit.
+                        float sum = fluid_sum;
                         for (; hits; hits &= hits - 1) {
                             const unsigned k = lowest_lane(hits);
-                            fluid_sum += w[k];
+                            sum += w[k];
                             list.append(j + k);
-                            lf.append(f[k]);
+                            if (store) lf.append(f[k]);
                         }
+                        fluid_sum = sum;
                     });
                 });
             } else {
@@ -413,18 +424,20 @@ void World<D>::compute_density(bool cache_gradient_factors) {
             if (cache_gradient_factors) {
                 boundary.grid.for_each_range(xi, [&](uint32_t rb, uint32_t re) {
                     blist.reserve_more(re - rb);
-                    blf.reserve_more(re - rb);
+                    if (store) blf.reserve_more(re - rb);
                     scan_range4(boundary.soa, rb, re, xi, H2, [&](uint32_t k0, f32x4 r2, unsigned hits) {
                         f32x4 f;
                         const f32x4 w = W.value_and_factor4(sqrt4(r2), f);  // r > 0: walls are apart from fluid
+                        float sum = boundary_sum;
                         for (; hits; hits &= hits - 1) {
                             const unsigned l = lowest_lane(hits);
                             const uint32_t k = k0 + l;
-                            boundary_sum += boundary.volume[k] * w[l];
+                            sum += boundary.volume[k] * w[l];
                             blist.append(k);
                             __atomic_store_n(wet + k, uint8_t{1}, __ATOMIC_RELAXED);  // other threads store the same 1
-                            blf.append(f[l]);
+                            if (store) blf.append(f[l]);
                         }
+                        boundary_sum = sum;
                     });
                 });
             } else {
@@ -442,7 +455,7 @@ void World<D>::compute_density(bool cache_gradient_factors) {
         }
         std::swap(list, list_chunks_[chunk]);
         std::swap(blist, boundary_list_chunks_[chunk]);
-        if (cache_gradient_factors) {
+        if (store) {
             std::swap(lf, list_f_[chunk]);
             std::swap(blf, boundary_list_f_[chunk]);
         }

@@ -194,8 +194,10 @@ public:
         }
         visit_listed(boundary_list_chunks_[i / kGrain].data(), boundary_list_end_, i, boundary.x.data(), f);
     }
-    /// True when the listed pairs carry F = W'(r) / r (compute_density(true), lists still valid).
-    bool gradient_factors_cached() const { return list_valid_ && factors_cached_; }
+    /// True when the listed pairs come with the exact F = W'(r) / r (compute_density(true), lists still
+    /// valid): kept per pair, or recomputed from the offset at each visit with solver.cache_gradients = false
+    /// (the same values).
+    bool gradient_factors_cached() const { return list_valid_ && exact_factors_; }
     /// Calls f(j, grad_i W_ij) for the listed fluid neighbours j of fluid particle i, i itself included with a
     /// zero gradient (cached factors only).
     template <class F>
@@ -280,45 +282,71 @@ private:
     void visit_factors(const uint32_t* index, const float* factor, const std::vector<uint32_t>& ends, size_t i,
                        const Vec<D>* xs, F&& f) const {
         const Vec<D> xi = fluid.x[i];
-        for (uint32_t k = i % kGrain == 0 ? 0u : ends[i - 1], e = ends[i]; k < e; ++k) {
-            const uint32_t j = index[k];
-            f(j, xi - xs[j], factor[k]);
+        const uint32_t b = i % kGrain == 0 ? 0u : ends[i - 1], e = ends[i];
+        if (factors_stored_) {
+            for (uint32_t k = b; k < e; ++k) f(index[k], xi - xs[index[k]], factor[k]);
+        } else {
+            for (uint32_t k = b; k < e; ++k) {
+                const Vec<D> xij = xi - xs[index[k]];
+                f(index[k], xij, exact_factor(xij));
+            }
         }
     }
-    // Four listed pairs at a time for the vectorised sweeps: f(j, F) with j pointing at four neighbour indices
-    // and F their four factors. A last group of fewer than four is padded with copies of its first entry
-    // with F = 0 (a zero gradient; the index stays valid for the array it indexes).
+    // F = W'(r)/r of offset xij as compute_density(true) makes it (0 at r = 0), when it was not kept.
+    float exact_factor(const Vec<D>& xij) const {
+        const float r = std::sqrt(length_squared(xij));
+        if (r <= 1e-12f * c.H) return 0.0f;
+        f32x4 f;
+        c.kernel.value_and_factor4(splat4(r), f);
+        return f[0];
+    }
+    // Four listed pairs at a time for the vectorised sweeps: f(j, dx, F) with j pointing at four neighbour
+    // indices, dx their offsets x_i - x_j per axis and F their factors (kept, or recomputed from dx). A last
+    // group of fewer than four is padded with copies of its first entry with F = 0 (a zero gradient; the
+    // index stays valid for the array it indexes).
     template <class F>
-    void visit_factors4(const uint32_t* index, const float* factor, const std::vector<uint32_t>& ends, size_t i,
-                        F&& f) const {
+    void visit_pairs4(const uint32_t* index, const float* factor, const std::vector<uint32_t>& ends, size_t i,
+                      const Vec<D>* xs, F&& f) const {
+        if (factors_stored_) visit_pairs4_as<true>(index, factor, ends, i, xs, f);
+        else visit_pairs4_as<false>(index, factor, ends, i, xs, f);
+    }
+    template <bool stored, class F>
+    void visit_pairs4_as(const uint32_t* index, const float* factor, const std::vector<uint32_t>& ends, size_t i,
+                         const Vec<D>* xs, F&& f) const {
+        f32x4 xi[D];
+        for (int d = 0; d < D; ++d) xi[d] = splat4(fluid.x[i][d]);
+        const f32x4 zero = splat4(0.0f), r_min = splat4(1e-12f * c.H);
+        auto group = [&](const uint32_t* j, f32x4 fk, unsigned lanes) {
+            f32x4 dx[D];
+            gather4<D>(xs, j, dx);
+            for (int d = 0; d < D; ++d) dx[d] = xi[d] - dx[d];
+            if constexpr (!stored) {
+                f32x4 r2 = dx[0] * dx[0];  // summed over the axes in order, as the density pass's test
+                for (int d = 1; d < D; ++d) r2 += dx[d] * dx[d];
+                const f32x4 r = sqrt4(r2);
+                c.kernel.value_and_factor4(r, fk);
+                fk = select4((r > r_min) & lanes_of(lanes), fk, zero);
+            }
+            f(j, dx, fk);
+        };
         uint32_t k = i % kGrain == 0 ? 0u : ends[i - 1];
         const uint32_t e = ends[i];
-        for (; k + 4 <= e; k += 4) f(index + k, load4(factor + k));
+        for (; k + 4 <= e; k += 4) group(index + k, stored ? load4(factor + k) : zero, 0xFu);
         if (k == e) return;
         uint32_t j[4] = {index[k], index[k], index[k], index[k]};
         float fk[4] = {0.0f, 0.0f, 0.0f, 0.0f};
         // A fixed trip count with a test, not `l < e - k`: GCC turns that variable-length copy into two
         // memcpy library calls (2.5% of a DFSPH step).
         for (uint32_t l = 1; l < 4; ++l) {
-            if (k + l < e) {
-                j[l] = index[k + l];
-                fk[l] = factor[k + l];
+            if (k + l < e) j[l] = index[k + l];
+        }
+        if constexpr (stored) {
+            fk[0] = factor[k];
+            for (uint32_t l = 1; l < 4; ++l) {
+                if (k + l < e) fk[l] = factor[k + l];
             }
         }
-        fk[0] = factor[k];
-        f(j, load4(fk));
-    }
-    template <class F>
-    void visit_pairs4(const uint32_t* index, const float* factor, const std::vector<uint32_t>& ends, size_t i,
-                      const Vec<D>* xs, F&& f) const {
-        f32x4 xi[D];
-        for (int d = 0; d < D; ++d) xi[d] = splat4(fluid.x[i][d]);
-        visit_factors4(index, factor, ends, i, [&](const uint32_t* j, f32x4 fk) {
-            f32x4 dx[D];
-            gather4<D>(xs, j, dx);
-            for (int d = 0; d < D; ++d) dx[d] = xi[d] - dx[d];
-            f(j, dx, fk);
-        });
+        group(j, load4(fk), (1u << (e - k)) - 1u);
     }
     void compute_artificial_viscosity_cached();
     void build_particles();
@@ -336,7 +364,8 @@ private:
     SoaPositions<D> fluid_soa_;  // fluid.x per axis, refreshed by compute_density()
     std::vector<uint8_t> boundary_wet_;  // 1 where compute_density() found a fluid particle within H
     std::vector<ListBuffer<float>> list_f_, boundary_list_f_;  // F = W'(r)/r per list entry (when cached)
-    bool factors_cached_ = false;
+    bool exact_factors_ = false;   // the lists come with the exact F (kept or recomputed)
+    bool factors_stored_ = false;  // ... kept in list_f_ / boundary_list_f_ (solver.cache_gradients)
     bool list_valid_ = false;
     std::vector<float> boundary_pressure_term_;  // s_b p_b / rho_b^2 of the pressure pass (m^5/(kg s^2))
     std::vector<uint32_t> order_, keys_;

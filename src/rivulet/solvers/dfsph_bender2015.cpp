@@ -104,15 +104,11 @@ public:
         if (!blew_up.empty()) {
             return step_failure(w, blew_up);
         }
-        compute_factors(w);
-
         w.compute_non_pressure_accelerations();
         const double dt_free = allowed_dt(w, 0.0);
         const double dt = std::min(dt_free, dt_cap);
         const float fdt = static_cast<float>(dt);
-        parallel_for(*w.jobs, n, kGrain, [&](size_t b, size_t e) {
-            for (size_t i = b; i < e; ++i) vs_[i] = w.fluid.v[i] + (w.fluid.a[i] + wall_hydro_[i]) * fdt;
-        });
+        compute_factors(w, fdt);  // also v* = v + dt (a + the walls' hydrostatic push)
         const int div_iterations = divergence_solve(w, fdt);
         double reached = 0.0;
         const int iterations = density_solve(w, fdt, static_cast<float>(dt / dt_free), reached);
@@ -133,7 +129,7 @@ public:
     }
 
     size_t memory_bytes() const override {
-        return neighbors_.memory_bytes() + vector_bytes(alpha_, gb_, wall_hydro_, neighbor_count_, dk_, vs_, partial_, partial_res_);
+        return neighbors_.memory_bytes() + vector_bytes(alpha_, gb_, dk_, vs_, partial_, partial_res_);
     }
 
 private:
@@ -141,8 +137,6 @@ private:
         alpha_.resize(n);
         dk_.resize(n);
         gb_.resize(n);
-        wall_hydro_.resize(n);
-        neighbor_count_.resize(n);
         vs_.resize(n);
         partial_.resize(chunk_count(n, kGrain));
         partial_res_.resize(chunk_count(n, kGrain));
@@ -150,7 +144,7 @@ private:
 
     // alpha_i and g_b,i (kept for the boundary term of the pressure impulse); also the reference scales
     // of a particle in a full rest lattice, for the neighbour-deficiency test and the degenerate guard.
-    void compute_factors(World<D>& w) {
+    void compute_factors(World<D>& w, float dt) {
         const float m = w.c.mass, rho0 = w.c.rest_density;
         const Kernel<D>& W = w.c.kernel;
         // Rest-lattice neighbour count (self excluded) and sum_j |m grad W|^2.
@@ -172,7 +166,7 @@ private:
         // A particle with fewer than 3/4 of the rest-lattice neighbours (20 of 26 in 3D, 6 of 8 in 2D at
         // support ratio 2, as in the authors' code) sits at a free surface: its velocity divergence is not
         // corrected, otherwise the divergence solver would pull the surface inwards.
-        min_neighbors_ = static_cast<int>(std::ceil(0.75 * full));
+        min_neighbors_ = static_cast<uint32_t>(std::ceil(0.75 * full));
         const float guard = 1e-6f * rest_sq;
         parallel_for(*w.jobs, w.fluid.size(), kGrain, [&](size_t b, size_t e) {
             for (size_t i = b; i < e; ++i) {
@@ -195,11 +189,11 @@ private:
                     hydro += g * (w.boundary.volume[k] * dp);
                 });
                 const float rhoi = w.fluid.rho[i];
-                wall_hydro_[i] = hydro * (-rho0 / (rhoi * rhoi));
+                const Vec<D> wall_hydro = hydro * (-rho0 / (rhoi * rhoi));
+                vs_[i] = w.fluid.v[i] + (w.fluid.a[i] + wall_hydro) * dt;
                 const float denom = dot(gf + gb * 2.0f, gf + gb) + sq;
                 alpha_[i] = denom > guard ? w.fluid.rho[i] / denom : 0.0f;
                 gb_[i] = gb;
-                neighbor_count_[i] = static_cast<int>(neighbors_.count(i));
             }
         });
     }
@@ -315,7 +309,7 @@ private:
         const float warm = last_dt_ > 0.0f ? std::min(last_dt_ / dt, 1.0f) : 1.0f;
         return solve(w, vs_, w.attribute(kappa_v_), warm, dt, 1.0f / dt, w.def.solver.max_divergence_error * rho0 / dt,
                      1, std::max(1, w.def.solver.max_iterations),
-                     [&](size_t i) { return neighbor_count_[i] < min_neighbors_ ? kNoSource : density_rate(w, i, v); },
+                     [&](size_t i) { return neighbors_.count(i) < min_neighbors_ ? kNoSource : density_rate(w, i, v); },
                      error);
     }
 
@@ -345,13 +339,11 @@ private:
     NeighborList<D> neighbors_;         // neighbours and grad W at the step's positions
     std::vector<float> alpha_;          // DFSPH factor (m^5/kg in 3D)
     std::vector<Vec<D>> gb_;            // sum_b rho0 V_b grad W_ib
-    std::vector<Vec<D>> wall_hydro_;    // acceleration from the hydrostatic part of the wall pressure (m/s^2)
-    std::vector<int> neighbor_count_;   // fluid + boundary neighbours
     std::vector<float> dk_;             // kappa increment / rho_i of the current iteration (m^5/(kg s^2))
     std::vector<Vec<D>> vs_;            // predicted velocity v*
     std::vector<double> partial_;       // per-chunk error sums
     std::vector<double> partial_res_;   // per-chunk residual sums
-    int min_neighbors_ = 0;
+    uint32_t min_neighbors_ = 0;
     float last_dt_ = 0.0f;              // dt of the last step (s), for the density warm start
 };
 
