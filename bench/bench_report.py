@@ -151,14 +151,16 @@ def table_memory(rows):
            "| --- | --- | ---: | ---: | ---: | ---: |"]
     seen = set()
     for r in rows:
-        if r.get("series") not in ("threads3d", "threads2d", "dfsph"):
+        if r.get("series") not in ("threads3d", "threads2d", "dfsph", "memory"):
             continue
-        key = (r["series"], r["label"])
+        recomputed = "solver.cache_gradients=false" in r.get("args", "")
+        key = (r["series"], r["label"], recomputed)
         if key in seen:
             continue
         seen.add(key)
+        solver = r["solver"] + (" (`solver.cache_gradients=false`)" if recomputed else "")
         out.append("| %dD dam break ~%s | %s | %d | %d | %s | %.0f |" % (
-            r["dimension"], "{:,}".format(int(r["label"])), r["solver"], r["particles"], r["boundary_particles"],
+            r["dimension"], "{:,}".format(int(r["label"])), solver, r["particles"], r["boundary_particles"],
             "{:,}".format(r["memory_bytes"]), r["memory_bytes"] / r["particles"]))
     return "\n".join(out)
 

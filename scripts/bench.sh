@@ -3,6 +3,7 @@
 #   - the scaling series: 3D dam break, 2 threads, ~10k to ~1M fluid particles (SCALING_MAX caps it),
 #   - the thread series: 1 vs 2 threads at ~10k/40k/160k, 3D and 2D dam break (WCSPH),
 #   - DFSPH on the ~7k-particle 3D dam break against the SPlisHSPlasH figures quoted in issue 5,
+#   - the memory series: DFSPH's bytes per particle at ~160k and ~1M with solver.cache_gradients true/false,
 # each configuration REPEATS times (medians are reported), then one callgrind instruction count of a
 # small fixed scene, and rewrites the generated tables of docs/benchmarks.md and
 # docs/images/ns_per_particle_step.png with bench/bench_report.py (machine from lscpu, date, commit).
@@ -13,6 +14,7 @@
 #   SIZES="10000" SCALING_MAX=0 REPEATS=1 bash scripts/bench.sh   # a quick check of the harness
 #   RESULTS=/tmp/r.jsonl REPORT_ONLY=1 bash scripts/bench.sh   # rewrite the docs from earlier results
 #   SERIES="dfsph" bash scripts/bench.sh              # rerun one series, keep the others' earlier results
+#                                                     # (series: threads scaling dfsph memory callgrind)
 set -euo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"
 build="${BUILD:-build}"
@@ -61,7 +63,7 @@ run() {
   done
 }
 
-series_wanted="${SERIES:-threads scaling dfsph callgrind}"
+series_wanted="${SERIES:-threads scaling dfsph memory callgrind}"
 want() { [[ " $series_wanted " == *" $1 "* ]]; }
 if [ -z "${REPORT_ONLY:-}" ]; then
   # Keep the earlier results of the series not rerun (threads3d/threads2d lines belong to "threads" and
@@ -70,7 +72,8 @@ if [ -z "${REPORT_ONLY:-}" ]; then
     keep="$("$python" -c "
 import json, sys
 wanted = sys.argv[2].split()
-own = {'threads3d': ('threads', 'scaling'), 'threads2d': ('threads',), 'dfsph': ('dfsph',), 'callgrind': ('callgrind',)}
+own = {'threads3d': ('threads', 'scaling'), 'threads2d': ('threads',), 'dfsph': ('dfsph',), 'memory': ('memory',),
+       'callgrind': ('callgrind',)}
 for line in open(sys.argv[1]):
     d = json.loads(line)
     if not any(s in wanted for s in own.get(d.get('series'), ())):
@@ -106,6 +109,19 @@ if [ -z "${REPORT_ONLY:-}" ] && want dfsph; then
     run dfsph 7000 dam_break_3d "$t" 1500 100 --set particle_spacing=0.0097 --set solver.name=dfsph \
         --set solver.max_density_error=0.0005
   done
+fi
+if [ -z "${REPORT_ONLY:-}" ] && want memory; then
+  # DFSPH's memory at the sizes of the 300 B goal, with the gradient factors kept per pair (the default) and
+  # recomputed per visit (solver.cache_gradients=false); one step each (the figure is the same every run).
+  saved_repeats="$repeats"; repeats=1
+  for n in 160000 1000000; do
+    if [ "$n" -gt "$scaling_max" ]; then continue; fi
+    for cg in true false; do
+      run memory "$n" dam_break_3d 2 1 1 --set "particle_spacing=$(spacing 3 $n)" --set solver.name=dfsph \
+          --set solver.cache_gradients=$cg
+    done
+  done
+  repeats="$saved_repeats"
 fi
 if [ -z "${REPORT_ONLY:-}" ] && want callgrind; then
   # Instruction count (repeatable on a noisy machine): only the steps are counted.
