@@ -1,22 +1,33 @@
 // Predictive-corrective incompressible SPH: B. Solenthaler and R. Pajarola (2009), "Predictive-corrective
-// incompressible SPH", ACM Transactions on Graphics 28(3), 40 (SIGGRAPH 2009).
+// incompressible SPH", ACM Transactions on Graphics 28(3), 40 (SIGGRAPH 2009). The pressure is split into a
+// steady part and a density correction, each found by the paper's predict-correct loop, after the
+// divergence-free / constant-density split of J. Bender and D. Koschier (2017), "Divergence-free SPH for
+// incompressible and viscous fluids", IEEE TVCG 23(3), 1193-1206 (as dfsph_bender2015.cpp arranges it).
 //
 // Per step (dt chosen first from the CFL condition on particle speed, dt <= cfl h / v_max, and the common
-// force limit; see allowed_dt):
+// force limit; see allowed_dt; dt_free is that step before the cap dt_cap):
 //   rho_i      = sum_j m W_ij + sum_b psi_b W_ib,  psi_b = rho0 V_b      (Akinci et al. 2012 boundary)
 //   a_i^np     = g + viscosity                                         (World::compute_non_pressure_accelerations)
-//   p_i        = p_i(previous step) / 2                                (warm start, see below)
-//   repeat (iteration l):
-//     a_i^p    = -sum_j m (p_i + p_j)/rho0^2 grad W_ij - sum_b psi_b 2 p_i/rho0^2 grad W_ib   (paper eq. 5)
-//     v*_i     = v_i + dt (a_i^np + a_i^p)                              (predicted velocity)
-//     rho*_i   = rho_i + dt (sum_j m (v*_i - v*_j) . grad W_ij + sum_b psi_b v*_i . grad W_ib)
-//                                                                      (predicted density, boundary included)
-//     p_i     <- max(0, p_i + delta (rho*_i - rho0))                   (paper eq. 8, clamped at free surfaces)
-//   until the mean residual (|rho*_i/rho0 - 1| where p_i > 0, max(0, rho*_i/rho0 - 1) where p_i = 0) is
-//   <= solver.max_density_error, and l >= solver.min_iterations, or l = solver.max_iterations; then a^p from
-//   the last pressures, v += dt (a^np + a^p), x += dt v. The reported error is the mean compression
-//   max(0, rho*_i/rho0 - 1). (On compression alone, a warm-started pressure that is too high passes: the
-//   fluid it over-expands shows no compression.)
+//                - sum_b V_b (p_b - p_i) / rho0 grad W_ib,  p_b - p_i = max(0, rho0 g . (x_b - x_i))
+//                                                                      (the walls' hydrostatic pressure, below)
+//   the loop, for a part q of the pressure p = p_base + q, with a source e_i (kg/m^3):
+//     repeat (iteration l):
+//       a_i^p  = -sum_j m (p_i + p_j)/rho0^2 grad W_ij - sum_b psi_b 2 p_i/rho0^2 grad W_ib   (paper eq. 5)
+//       v*_i   = v_i + dt (a_i^np + a_i^p)                              (predicted velocity)
+//       Drho_i = sum_j m (v*_i - v*_j) . grad W_ij + sum_b psi_b v*_i . grad W_ib
+//       q_i   <- max(0, q_i + delta e_i)                               (paper eq. 8, clamped at zero)
+//     until the mean complementarity residual (|e_i|/rho0 where q_i > 0, max(0, e_i)/rho0 where q_i = 0) is
+//     <= its tolerance, or the iteration limit. (On compression alone a warm-started pressure that is too
+//     high passes: the fluid it over-expands shows no compression.)
+//   1. steady pressure p_s: q = p_s, p_base = 0, e_i = dt Drho_i (the predicted density change, i.e. a
+//      divergence-free v*), 0 for free-surface particles (fewer than 3/4 of a full rest lattice's
+//      neighbours, DFSPH's test), warm-started with p_s of the last step in full (scaled by
+//      min(1, dt_last / dt)), tolerance 0.1 solver.max_density_error, 1 to solver.max_iterations iterations;
+//   2. density correction p_c: q = p_c from zero (the paper's start), p_base = p_s,
+//      e_i = (dt / dt_free) (min(rho_i, 1.01 rho0) - rho0) + dt Drho_i (rho*_i - rho0 with the present
+//      error capped by start_density()), tolerance solver.max_density_error, solver.min_iterations to
+//      solver.max_iterations iterations; the reported error is the mean compression max(0, e_i) / rho0;
+//   then p = p_s + p_c, v += dt (a^np + a^p), x += dt v.
 // The scaling factor is the paper's (eqs. 7-8), precomputed from a prototype particle with a full
 // rest-lattice neighbourhood at the scene spacing:
 //   delta = 1 / (beta (|sum_j grad W_ij|^2 + sum_j |grad W_ij|^2)),   beta = 2 (dt m / rho0)^2.
@@ -26,17 +37,56 @@
 // gradients of the step's start positions (cached once per step: the paper also keeps the neighbourhood
 // fixed during the iterations).
 //
-// Two measured departures from the paper, both in docs/solvers.md:
+// Measured departures from the paper, all in docs/solvers.md. "The tank" is the 40 x 40 hydrostatic tank of
+// the tests (5 mm, 2 ms steps), settled window 0.6-1 s (201 steps), Release, 2 threads; "both commits" are
+// 4ac6a3c and cd9e6c9 (whose viscosity pass sums in 4 lanes: the same physics, other float rounding).
 //  - rho*_i is the first-order expansion of the density at the predicted positions x*_i = x_i + dt v*_i
 //    (the continuity equation, as IISPH predicts it) instead of a kernel sum at x*. With the kernel sum
-//    the iteration diverged in a 40-layer hydrostatic tank at dt >= 1.5 ms (spacing 5 mm), with the
-//    expansion it converges at dt_max = 2 ms; it is also cheaper (no square roots in the loop).
-//  - The pressure starts from half the previous step's (as IISPH, Ihmsen et al. 2014, section 3.4) instead
-//    of zero: from zero, the Jacobi-like correction needs O(layers^2) iterations to rebuild the hydrostatic
-//    pressure of a deep column every step (0.16% average density error left after 100 iterations in the
-//    same tank), with the warm start 2 to 5.
+//    the iteration diverged in the tank at dt >= 1.5 ms, with the expansion it converges at dt_max = 2 ms;
+//    it is also cheaper (no square roots in the loop).
+//  - The steady pressure is solved apart and kept from step to step. The paper's pressure starts from zero
+//    every step: the Jacobi-like correction then needs O(layers^2) iterations to rebuild the hydrostatic
+//    pressure of a deep column (0.16% average density error left after 100 iterations in the tank). One
+//    pressure warm-started at half its last value (Ihmsen et al. 2014, section 3.4; the previous version)
+//    loses half the hydrostatic pressure every step and sat on a knife edge: at support ratio 2, 0 of 201
+//    steps at solver.max_iterations at 4ac6a3c but 120 of 201 at cd9e6c9 (68.6 iterations per step, mean
+//    error 0.106%, 0.1% asked); at ratio 2.5 33 of 202 (38.6 per step). The steady pressure balances
+//    gravity whatever dt, so it is kept in full and costs about one iteration per step at rest. Now, at
+//    both commits: 0 steps at the limit; ratio 2: 12.7 correction + 1.0 steady iterations per step (at
+//    most 16), and 12.3 to 12.7 (at most 19) with the viscosity alpha moved by +-1e-4 relative, i.e. the
+//    count does not depend on rounding; ratio 2.5: 2.0 + 1.0, worst layer pressure 1.08% of rho g H.
+//  - The steady solve stops at 0.1 x solver.max_density_error: what it leaves is compression the
+//    correction must remove in the same step, and in a tank whose correction then carries part of the
+//    load that part is lost with the correction. At ratio 2: 0.2 x 39.6 + 1.0 iterations per step (at
+//    most 46), 0.3 x 23.6 + 1.0; 0.05 x 5.3 + 1.2 at rest but 3.2 + 13.6 in the 2D dam break a/40 (0.1 x:
+//    3.4 + 6.3; the previous version 5.1). With 1 x (DFSPH's default divergence tolerance; measured before
+//    the wall term below, correction warm-started at half) the steady solve stopped after one iteration:
+//    43.5 + 1.0 per step at ratio 2, 2 steps at the limit at 2.5.
+//  - The correction starts from zero every step, as the paper's pressure: it is a one-step position
+//    correction (~1/dt^2). Warm-started at half (DFSPH's choice for its density solver) it costs 2 to 6
+//    iterations per step at ratio 2 but the count is bistable under the alpha perturbations (at most 3 to
+//    43), and in the convergence test's state (dam break at t = 0.12 s) one iteration already met the
+//    tolerance at 4ac6a3c (0.09996%), so that test could no longer fail; at half with the steady solve at
+//    0.3 x: 4.3 to 29 per step (at most 29 to 47); at 0.25: 9.2 (at most 29, at 4ac6a3c 56). From zero the
+//    first iteration leaves 0.110% / 0.109% there. Keeping p_s + p_c in full as the next steady warm start
+//    over-expanded the tank (mean error 0.01-0.02%, 0.2-0.4 m/s) and failed the convergence test too.
+//  - The walls' hydrostatic pressure p_b - p_i = rho0 g . (x_b - x_i) (where > 0) is added to the mirrored
+//    wall pressure, as DFSPH and PBF do (a constant force per step, so in a^np). Without it the floor's
+//    mirrored push under-supports the column: the profile at ratio 2.5 is 1.81% worst (with it 1.08%;
+//    with the correction warm-started at half, 2.04% against 1.16%, every layer about 1% of rho g H high),
+//    at ratio 2 16.2 + 1.0 iterations per step instead of 12.7 + 1.0.
+//  - Steps shorter than the CFL step (ones that land on an output time) correct only dt / dt_free of the
+//    present density error, and the steady warm start is scaled by min(1, dt_last / dt) (it carries the
+//    ~1/dt removal of the last step's divergence besides the steady load), both as DFSPH does. A 1 us step
+//    in the settled tank otherwise set it moving at 2.15 m/s (the control run: 0.039 m/s); now 0.75 to 1.15
+//    times the control.
+//  - The present error is capped at 1% of rho0 per step (start_density(), pressure_solver.h, as DFSPH):
+//    pressure_wave_2d (a block 11% compressed) blew up in the first step without it and runs to 2 s with it;
+//    the tank is unchanged; in the box-obstacle dam break the largest single compression is 8.1% / 8.8% at
+//    the two commits instead of 3.2% / 8.6% (a particle hit by the surge is relaxed over several steps).
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <memory>
 #include <vector>
 
@@ -47,16 +97,21 @@ namespace rivulet {
 
 namespace {
 
-constexpr float kWarmStart = 0.5f;  // p^0 = kWarmStart * p(previous step); see the header comment
+// A particle with fewer neighbours (fluid + boundary) than this share of a full rest lattice's sits at a free
+// surface and gets no steady pressure (DFSPH's test, dfsph_bender2015.cpp: 6 of 8 in 2D at support ratio 2).
+constexpr double kSurfaceNeighbors = 0.75;
+// The steady solve stops at this share of solver.max_density_error (see the header comment).
+constexpr double kSteadyTolerance = 0.1;
 constexpr float kGamma = 2.0f;     // mirrored boundary pressure factor of the core's pressure force
 
 /// |sum_j grad W|^2 + sum_j |grad W|^2 over a full rest lattice of the world's spacing around one particle
-/// (the denominator of delta / beta).
+/// (the denominator of delta / beta); `full` returns the lattice's neighbour count (self excluded).
 template <int D>
-double prototype_gradient_sum(const World<D>& w) {
+double prototype_gradient_sum(const World<D>& w, int& full) {
     const int reach = static_cast<int>(std::ceil(w.c.H / w.c.spacing)) + 1;
     Vec<D> sum{};
     double sum2 = 0.0;
+    full = 0;
     for (int k = (D == 3 ? -reach : 0); k <= (D == 3 ? reach : 0); ++k)
         for (int j = -reach; j <= reach; ++j)
             for (int i = -reach; i <= reach; ++i) {
@@ -65,6 +120,7 @@ double prototype_gradient_sum(const World<D>& w) {
                 for (int a = 0; a < D; ++a) xij[a] = static_cast<float>(idx[a]) * w.c.spacing;
                 const float r = length(xij);
                 if (r <= 0.0f || r >= w.c.H) continue;
+                ++full;
                 const Vec<D> g = w.c.kernel.gradient(xij, r);
                 sum += g;
                 sum2 += static_cast<double>(length_squared(g));
@@ -75,59 +131,116 @@ double prototype_gradient_sum(const World<D>& w) {
 template <int D>
 class Pcisph final : public PressureSolver<D> {
 public:
-    explicit Pcisph(World<D>& w) : previous_pressure_(w.add_attribute(0.0f)) {}
+    explicit Pcisph(World<D>& w) : steady_(w.add_attribute(0.0f)) {}
 
     StepResult step(World<D>& w, double dt_cap) override {
         double dt = 0.0;
         StepResult early;
         if (!begin_projection_step(w, neighbors_, dt_cap, dt, this->report_, early)) return early;
+        const double dt_free = allowed_dt(w, 0.0);  // the step the CFL condition allows (dt may be shorter)
 
         const size_t n = w.fluid.size();
         const size_t chunks = chunk_count(n, kGrain);
         a_np_.resize(n);
         v_pred_.resize(n);
         boundary_grad_.resize(n);
+        surface_.resize(n);
+        correction_.resize(n);
         err_sum_.resize(chunks);
         residual_sum_.resize(chunks);
 
         const float fdt = static_cast<float>(dt);
-        const float m = w.c.mass, rho0 = w.c.rest_density, inv_rho0 = 1.0f / rho0;
+        const float m = w.c.mass, rho0 = w.c.rest_density;
         const double beta = 2.0 * (dt * m / rho0) * (dt * m / rho0);
-        const float delta = static_cast<float>(1.0 / (beta * prototype_gradient_sum(w)));
+        int full = 0;
+        const float delta = static_cast<float>(1.0 / (beta * prototype_gradient_sum(w, full)));
+        const uint32_t min_neighbors = static_cast<uint32_t>(std::ceil(kSurfaceNeighbors * full));
         std::vector<Vec<D>>& a = w.fluid.a;
         const std::vector<float>& rho = w.fluid.rho;
         std::vector<float>& p = w.fluid.p;
-        std::vector<float>& warm = w.attribute(previous_pressure_);
+        std::vector<float>& steady = w.attribute(steady_);
+        // Warm start of the steady pressure, in full but at most last dt / this dt (see the header comment).
+        const float warm = last_dt_ > 0.0f ? std::min(last_dt_ / fdt, 1.0f) : 1.0f;
+        // Share of the present density error rho_i - rho0 this step corrects: dt / dt_free (see the header).
+        const float fraction = static_cast<float>(std::min(1.0, dt / dt_free));
 
-        // Non-pressure accelerations, boundary gradient sums, warm start, and the pressure accelerations and
-        // predicted velocities of the starting pressures.
+        // Non-pressure accelerations, boundary gradient sums, free-surface flags, the steady pressure's warm
+        // start, and the pressure accelerations and predicted velocities of the starting pressures.
         parallel_for(*w.jobs, n, kGrain, [&](size_t b, size_t e) {
             for (size_t i = b; i < e; ++i) {
-                a_np_[i] = a[i];
-                Vec<D> bg{};
-                neighbors_.for_boundary(i, [&](uint32_t k, const Vec<D>& g) { bg += g * w.boundary.volume[k]; });
+                Vec<D> bg{}, hydro{};
+                const Vec<D> xi = w.fluid.x[i];
+                neighbors_.for_boundary(i, [&](uint32_t k, const Vec<D>& g) {
+                    bg += g * w.boundary.volume[k];
+                    // Hydrostatic part of the wall pressure, p_b - p_i = rho0 g . (x_b - x_i) where > 0.
+                    const float dp = std::max(rho0 * dot(w.c.gravity, w.boundary.x[k] - xi), 0.0f);
+                    hydro += g * (w.boundary.volume[k] * dp);
+                });
+                a_np_[i] = a[i] - hydro * (1.0f / rho0);
                 boundary_grad_[i] = bg;
-                p[i] = kWarmStart * warm[i];
+                surface_[i] = neighbors_.count(i) < min_neighbors ? 1 : 0;
+                steady[i] = surface_[i] ? 0.0f : warm * steady[i];
+                p[i] = steady[i];
             }
         });
         pressure_accelerations(w, fdt);
 
         const SolverDef& s = w.def.solver;
-        int iterations = 0;
+        const int max_iterations = std::max(1, s.max_iterations);
+        double unused = 0.0;
+        // 1. Steady pressure: p_s such that the predicted velocities are divergence-free, rho*_i - rho_i = 0
+        //    (free-surface particles keep p_s = 0).
+        const int steady_iterations = correct(
+            w, steady, nullptr, fdt, delta, kSteadyTolerance * s.max_density_error, 1, max_iterations,
+            [&](size_t i, float rate) { return surface_[i] ? kNoSource : fdt * rate; }, unused);
+        // 2. Density correction: p = p_s + p_c with p_c from zero (the paper's start), such that rho*_i = rho0.
+        parallel_for(*w.jobs, n, 4 * kGrain, [&](size_t b, size_t e) {
+            for (size_t i = b; i < e; ++i) correction_[i] = 0.0f;
+        });
         double reached = 0.0;
-        while (iterations < s.max_iterations) {
-            // Predicted density and pressure correction.
+        const int min_iterations = std::max(0, s.min_iterations);
+        const int iterations = correct(
+            w, correction_, &steady, fdt, delta, s.max_density_error, min_iterations, std::max(min_iterations, s.max_iterations),
+            [&](size_t i, float rate) { return fraction * (start_density(rho[i], rho0) - rho0) + fdt * rate; }, reached);
+        last_dt_ = fdt;
+        this->report_ = SolverReport{iterations, steady_iterations, reached};
+        return integrate_step(w, dt);
+    }
+
+private:
+    static constexpr float kNoSource = -3.0e38f;  // marks a particle whose pressure part is held at zero
+
+    // The paper's prediction-correction loop on one part q of the pressure, p_i = base_i + q_i
+    // (base = nullptr: p = q): from the predicted velocities of the present p (v_pred_), the predicted density
+    // change of each particle, err_i = source(i, Drho_i/Dt) (kg/m^3), then q_i <- max(0, q_i + delta err_i)
+    // and the accelerations of the new p, until the mean complementarity residual (|err_i| / rho0 where
+    // q_i > 0, max(0, err_i) / rho0 where q_i = 0) is <= tolerance and at least min_iterations were done,
+    // or max_iterations. `reached` returns the mean compression max(0, err_i) / rho0 of the last check.
+    template <class Source>
+    int correct(World<D>& w, std::vector<float>& q, const std::vector<float>* base, float dt, float delta, double tolerance,
+                int min_iterations, int max_iterations, Source&& source, double& reached) {
+        const size_t n = w.fluid.size();
+        const size_t chunks = chunk_count(n, kGrain);
+        const float m = w.c.mass, rho0 = w.c.rest_density, inv_rho0 = 1.0f / rho0;
+        std::vector<float>& p = w.fluid.p;
+        int iterations = 0;
+        while (iterations < max_iterations) {
             parallel_for(*w.jobs, n, kGrain, [&](size_t b, size_t e) {
                 double es = 0.0, rs = 0.0;
                 for (size_t i = b; i < e; ++i) {
                     const Vec<D> vi = v_pred_[i];
                     float div = 0.0f;
                     neighbors_.for_fluid(i, [&](uint32_t j, const Vec<D>& g) { div += dot(vi - v_pred_[j], g); });
-                    const float rho_pred = rho[i] + fdt * (m * div + rho0 * dot(vi, boundary_grad_[i]));
-                    const float compression = std::max(0.0f, rho_pred * inv_rho0 - 1.0f);
-                    es += compression;
-                    rs += p[i] > 0.0f ? std::fabs(rho_pred * inv_rho0 - 1.0f) : compression;
-                    p[i] = std::max(0.0f, p[i] + delta * (rho_pred - rho0));
+                    const float err = source(i, m * div + rho0 * dot(vi, boundary_grad_[i]));
+                    if (err == kNoSource) {
+                        q[i] = 0.0f;
+                    } else {
+                        const float compression = std::max(0.0f, err * inv_rho0);
+                        es += compression;
+                        rs += q[i] > 0.0f ? std::fabs(err * inv_rho0) : compression;
+                        q[i] = std::max(0.0f, q[i] + delta * err);
+                    }
+                    p[i] = base ? (*base)[i] + q[i] : q[i];
                 }
                 err_sum_[b / kGrain] = es;
                 residual_sum_[b / kGrain] = rs;
@@ -140,17 +253,12 @@ public:
             reached = n ? total / static_cast<double>(n) : 0.0;
             residual = n ? residual / static_cast<double>(n) : 0.0;
             ++iterations;
-            pressure_accelerations(w, fdt);
-            if (residual <= s.max_density_error && iterations >= s.min_iterations) break;
+            pressure_accelerations(w, dt);
+            if (residual <= tolerance && iterations >= min_iterations) break;
         }
-        parallel_for(*w.jobs, n, 4 * kGrain, [&](size_t b, size_t e) {
-            for (size_t i = b; i < e; ++i) warm[i] = p[i];
-        });
-        this->report_ = SolverReport{iterations, 0, reached};
-        return integrate_step(w, dt);
+        return iterations;
     }
 
-private:
     // a_i = a_i^np + a_i^p (the core's pressure force, from the cached gradients) and v*_i = v_i + dt a_i.
     void pressure_accelerations(World<D>& w, float dt) {
         const float m = w.c.mass, rho0 = w.c.rest_density, inv_rho0_2 = 1.0f / (rho0 * rho0);
@@ -169,14 +277,18 @@ private:
 
 public:
     size_t memory_bytes() const override {
-        return neighbors_.memory_bytes() + vector_bytes(a_np_, v_pred_, boundary_grad_, err_sum_, residual_sum_);
+        return neighbors_.memory_bytes() +
+               vector_bytes(a_np_, v_pred_, boundary_grad_, surface_, correction_, err_sum_, residual_sum_);
     }
 
 private:
-    size_t previous_pressure_;  // World attribute: last step's pressure (Pa), for the warm start
+    size_t steady_;  // World attribute: the steady pressure p_s of the last step (Pa), for the warm start
     NeighborList<D> neighbors_;
     std::vector<Vec<D>> a_np_, v_pred_, boundary_grad_;  // boundary_grad_ = sum_b V_b grad W_ib
+    std::vector<uint8_t> surface_;                      // 1: deficient neighbourhood (free surface)
+    std::vector<float> correction_;                     // the density correction p_c of this step (Pa)
     std::vector<double> err_sum_, residual_sum_;
+    float last_dt_ = 0.0f;  // dt of the last step (s), for the warm starts
 };
 
 template <int D>
