@@ -22,7 +22,7 @@
 //   1. steady pressure p_s: q = p_s, p_base = 0, e_i = dt Drho_i (the predicted density change, i.e. a
 //      divergence-free v*), 0 for free-surface particles (fewer than 3/4 of a full rest lattice's
 //      neighbours, DFSPH's test), warm-started with p_s of the last step in full (scaled by
-//      min(1, dt_last / dt)), tolerance 0.1 solver.max_density_error, 1 to solver.max_iterations iterations;
+//      min(1, dt_last / dt)), tolerance 0.1 x solver.max_density_error, 1 to solver.max_iterations iterations;
 //   2. density correction p_c: q = p_c from zero (the paper's start), p_base = p_s,
 //      e_i = (dt / dt_free) (min(rho_i, 1.01 rho0) - rho0) + dt Drho_i (rho*_i - rho0 with the present
 //      error capped by start_density()), tolerance solver.max_density_error, solver.min_iterations to
