@@ -43,7 +43,7 @@ struct StepResult {
 /// What the pressure solver reported for the last step.
 struct SolverReport {
     int iterations = 0;             ///< Pressure iterations (0 for WCSPH).
-    int divergence_iterations = 0;  ///< Divergence-free solver iterations (DFSPH only).
+    int divergence_iterations = 0;  ///< Iterations of the divergence-free / steady-pressure solve (DFSPH, PCISPH; 0 for the others).
     double density_error = 0.0;     ///< Average compression the solver reached (fraction).
 };
 
