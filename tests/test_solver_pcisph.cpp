@@ -9,19 +9,19 @@ using namespace rivulet_solver_cases;
 
 TEST(SolverPcisph, HydrostaticTankDensityAtRest) { hydrostatic_case("pcisph"); }
 // Layer pressure averaged over the settled window 0.6-1 s against the weight of the liquid above, at support
-// ratio 2.5 (see hydrostatic_case). Measured (Release, 2 threads), the same at 4ac6a3c and at cd9e6c9 (other
+// ratio 2.5 (see hydrostatic_case). Measured (Release, 2 threads), the same at 4ac6a3c and at 0a2dde7 (other
 // float rounding in the viscosity pass): 1.08% of rho g H worst, 0 of 201 settled steps at
 // solver.max_iterations, 2.0 correction + 1.0 steady iterations per step. Before the steady pressure was
 // solved apart (one pressure warm-started at half): 2.29% and 34 of 202 steps at the limit (2.10% and 33 at
-// cd9e6c9). See pcisph_solenthaler2009.cpp and docs/solvers.md.
+// 0a2dde7). See pcisph_solenthaler2009.cpp and docs/solvers.md.
 TEST(SolverPcisph, HydrostaticTankPressureProfile) { hydrostatic_case("pcisph", 0.001, true); }
 TEST(SolverPcisph, DamBreak2DMatchesMartinMoyce1952) { dam_break_2d_case("pcisph"); }
 TEST(SolverPcisph, DamBreak3DNoLeakNoExplosion) { dam_break_3d_case("pcisph"); }
 TEST(SolverPcisph, ClosedTankNeverGainsEnergy) { energy_case("pcisph"); }
 TEST(SolverPcisph, MoreIterationsLowerTheDensityError) { convergence_case("pcisph"); }
 // No particle enters the obstacle or the walls, largest single-particle compression below 10%. Measured
-// 8.1% (cd9e6c9) and 8.8% (4ac6a3c); 3.2% and 8.6% without the 1% per step cap on the corrected compression
-// (start_density(), which lets pressure_wave_2d run). Before: 10.4% (10.2% at cd9e6c9), particles caught in
+// 8.1% (0a2dde7) and 8.8% (4ac6a3c); 3.2% and 8.6% without the 1% per step cap on the corrected compression
+// (start_density(), which lets pressure_wave_2d run). Before: 10.4% (10.2% at 0a2dde7), particles caught in
 // the obstacle's lee corner at MPa pressures.
 TEST(SolverPcisph, NoLeakageNoExplosion2DWithObstacle) { obstacle_2d_case("pcisph"); }
 
@@ -48,7 +48,7 @@ TEST(SolverPcisph, ShortStepsAtOutputTimesDoNotBlowUp) {
 // 20 free steps against a control run without the short step; the largest speed may not exceed twice the
 // control's. The density correction of a step shorter than the CFL step removes only dt / dt_free of the
 // present compression: without that, measured 2.15 m/s against the control's 0.039 m/s (55x); with it 0.75x
-// (cd9e6c9) and 1.15x (4ac6a3c).
+// (0a2dde7) and 1.15x (4ac6a3c).
 TEST(SolverPcisph, TinyStepThenFullStepKeepsATankAtRest) {
     rivulet::SimulationDef def = hydrostatic_def("pcisph");
     rivulet::ThreadPoolJobSystem pool(2);

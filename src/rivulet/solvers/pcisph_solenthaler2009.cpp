@@ -39,7 +39,7 @@
 //
 // Measured departures from the paper, all in docs/solvers.md. "The tank" is the 40 x 40 hydrostatic tank of
 // the tests (5 mm, 2 ms steps), settled window 0.6-1 s (201 steps), Release, 2 threads; "both commits" are
-// 4ac6a3c and cd9e6c9 (whose viscosity pass sums in 4 lanes: the same physics, other float rounding).
+// 4ac6a3c and 0a2dde7 (whose viscosity pass sums in 4 lanes: the same physics, other float rounding).
 //  - rho*_i is the first-order expansion of the density at the predicted positions x*_i = x_i + dt v*_i
 //    (the continuity equation, as IISPH predicts it) instead of a kernel sum at x*. With the kernel sum
 //    the iteration diverged in the tank at dt >= 1.5 ms, with the expansion it converges at dt_max = 2 ms;
@@ -49,7 +49,7 @@
 //    pressure of a deep column (0.16% average density error left after 100 iterations in the tank). One
 //    pressure warm-started at half its last value (Ihmsen et al. 2014, section 3.4; the previous version)
 //    loses half the hydrostatic pressure every step and sat on a knife edge: at support ratio 2, 0 of 201
-//    steps at solver.max_iterations at 4ac6a3c but 120 of 201 at cd9e6c9 (68.6 iterations per step, mean
+//    steps at solver.max_iterations at 4ac6a3c but 120 of 201 at 0a2dde7 (68.6 iterations per step, mean
 //    error 0.106%, 0.1% asked); at ratio 2.5 33 of 202 (38.6 per step). The steady pressure balances
 //    gravity whatever dt, so it is kept in full and costs about one iteration per step at rest. Now, at
 //    both commits: 0 steps at the limit; ratio 2: 12.7 correction + 1.0 steady iterations per step (at
