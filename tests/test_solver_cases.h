@@ -244,23 +244,21 @@ inline void dam_break_2d_case(const std::string& solver) {
     EXPECT_LE(err_avg_max, 10.0 * def.solver.max_density_error);
 }
 
-/// A small 3D dam break (the core's case: a / 10, 2000 particles, 0.6 s): no leak, no explosion.
-inline void dam_break_3d_case(const std::string& solver) {
-    const double a = 0.146;
-    rivulet::SimulationDef def;
+/// The 3D dam break of the solver cases: the core's column (dam_break_3d, a = 0.146 m at a/10, 2000 particles)
+/// with artificial viscosity alpha = 0.02.
+inline rivulet::SimulationDef dam_break_3d_def(const std::string& solver) {
+    rivulet::SimulationDef def = dam_break_3d(0.146, 10, 0.35);
     def.description = "3D dam break, solver validation";
-    def.dimension = 3;
-    def.particle_spacing = a / 10.0;
-    def.gravity = {0.0, -kGravity, 0.0};
-    def.domain.min = {0.0, 0.0, 0.0};
-    def.domain.max = {4.0 * a, 0.35, a};
-    rivulet::FluidBlockDef column;
-    column.min = {0.0, 0.0, 0.0};
-    column.max = {a, 2.0 * a, a};
-    def.fluid_blocks = {column};
     def.fluid.viscosity.model = "artificial";
     def.fluid.viscosity.alpha = 0.02;
     def.solver.name = solver;
+    return def;
+}
+
+/// A small 3D dam break (the core's case: a / 10, 2000 particles, 0.6 s): no leak, no explosion.
+inline void dam_break_3d_case(const std::string& solver) {
+    const rivulet::SimulationDef def = dam_break_3d_def(solver);
+    const double a = def.domain.max[2];  // the column's width (m)
     rivulet::ThreadPoolJobSystem pool(2);
     rivulet::Simulation sim(def, &pool);
     ASSERT_EQ(sim.fluid_count(), 2000u);
@@ -414,21 +412,7 @@ inline void obstacle_2d_case(const std::string& solver) {
 /// contracts the two sites' multiply-adds differently (differences of a float ulp that the dynamics may
 /// amplify over the steps). A wrong factor (a missing lane, a stale offset) moves particles by far more.
 inline void recomputed_gradients_case(const std::string& solver) {
-    const double a = 0.146;
-    rivulet::SimulationDef def;
-    def.description = "3D dam break, kept against recomputed gradient factors";
-    def.dimension = 3;
-    def.particle_spacing = a / 10.0;
-    def.gravity = {0.0, -kGravity, 0.0};
-    def.domain.min = {0.0, 0.0, 0.0};
-    def.domain.max = {4.0 * a, 0.35, a};
-    rivulet::FluidBlockDef column;
-    column.min = {0.0, 0.0, 0.0};
-    column.max = {a, 2.0 * a, a};
-    def.fluid_blocks = {column};
-    def.fluid.viscosity.model = "artificial";
-    def.fluid.viscosity.alpha = 0.02;
-    def.solver.name = solver;
+    rivulet::SimulationDef def = dam_break_3d_def(solver);
     rivulet::ThreadPoolJobSystem pool(2);
     rivulet::Simulation kept(def, &pool);
     def.solver.cache_gradients = false;
@@ -449,6 +433,56 @@ inline void recomputed_gradients_case(const std::string& solver) {
     EXPECT_DOUBLE_EQ(kept.time(), recomputed.time());
     EXPECT_LE(worst, 1e-6 * def.particle_spacing);
     EXPECT_LT(recomputed.memory_bytes(), kept.memory_bytes());
+}
+
+/// Steps shortened to land on output times (what `rivulet run` and the web page do every frame) must not
+/// disturb the next full step: frames every 0.02 s to t = 2 s of the 5 mm dam break (past the impact on the
+/// far wall and the run-up), no particle out of the box, largest single compression below 10%. Measured for
+/// DFSPH: with its density warm start (kappa ~ 1/dt^2) applied unscaled over a step 100x longer the run blew up
+/// at t = 0.82 s (density error 0.42). For PCISPH it guards the rescaling of the steady pressure's warm start
+/// by dt_last / dt.
+inline void short_steps_case(const std::string& solver) {
+    rivulet::SimulationDef def = dam_break_2d(0.146, 29, 0.4);
+    def.particle_spacing = 0.005;  // scenes/dam_break_2d.json at --set particle_spacing=0.005
+    def.fluid.viscosity.model = "artificial";
+    def.fluid.viscosity.alpha = 0.02;
+    def.solver.name = solver;
+    rivulet::ThreadPoolJobSystem pool(2);
+    rivulet::Simulation sim(def, &pool);
+    for (int frame = 1; frame <= 100; ++frame) {
+        const rivulet::StepResult r = sim.advance_to(0.02 * frame);
+        ASSERT_TRUE(r.ok) << r.message;
+    }
+    EXPECT_EQ(count_outside_domain(sim), 0u);
+    EXPECT_LT(sim.stats().density_error_max, 0.1);
+}
+
+/// The same, isolated: the settled hydrostatic tank (0.6 s), one step of 1 us, then 20 free steps, against a
+/// control run of the same tank without the 1 us step (runs are deterministic, so the two are the same state
+/// up to the short step). The short step may not raise the largest speed of the 20 steps above twice the
+/// control's: the tank is not exactly still at support ratio 2 (DFSPH's largest speed rises from 0.015 to
+/// 0.027 m/s in those 20 steps without the short step, a slow oscillation that decays by t = 2 s), so the
+/// short step's effect is measured against the tank itself. Measured (the ratios to the control are in the
+/// solvers' test files): DFSPH 1.55x, 15x with the warm starts applied unscaled after the short step; PCISPH
+/// 0.75-1.15x, 55x without the dt / dt_free scaling of its density correction.
+inline void tiny_step_case(const std::string& solver) {
+    rivulet::SimulationDef def = hydrostatic_def(solver);
+    rivulet::ThreadPoolJobSystem pool(2);
+    rivulet::Simulation sim(def, &pool), control(def, &pool);
+    ASSERT_TRUE(sim.advance_to(0.6).ok);
+    ASSERT_TRUE(control.advance_to(0.6).ok);
+    ASSERT_TRUE(sim.advance_to(sim.time() + 1e-6).ok);
+    double fastest = 0.0, fastest_control = 0.0;
+    for (int k = 0; k < 20; ++k) {
+        const rivulet::StepResult r = sim.step();
+        ASSERT_TRUE(r.ok) << r.message;
+        ASSERT_TRUE(control.step().ok);
+        fastest = std::max(fastest, sim.stats().max_speed);
+        fastest_control = std::max(fastest_control, control.stats().max_speed);
+    }
+    std::printf("[%s tiny step] largest speed of the 20 steps after the 1 us step %.4f m/s, without it %.4f m/s\n",
+                solver.c_str(), fastest, fastest_control);
+    EXPECT_LT(fastest, 2.0 * std::max(fastest_control, 0.01));
 }
 
 }  // namespace rivulet_solver_cases

@@ -18,17 +18,7 @@ using namespace rivulet_validation;
 // liquid hits every wall and the corners.
 TEST(ValidationDamBreak3D, NoLeakNoExplosion) {
     const double a = 0.146;
-    rivulet::SimulationDef def;
-    def.description = "3D dam break, validation";
-    def.dimension = 3;
-    def.particle_spacing = a / 10.0;
-    def.gravity = {0.0, -kGravity, 0.0};
-    def.domain.min = {0.0, 0.0, 0.0};
-    def.domain.max = {4.0 * a, 0.35, a};
-    rivulet::FluidBlockDef column;
-    column.min = {0.0, 0.0, 0.0};
-    column.max = {a, 2.0 * a, a};
-    def.fluid_blocks = {column};
+    rivulet::SimulationDef def = dam_break_3d(a, 10, 0.35);
     def.fluid.eos.speed_of_sound = 30.0;
     def.fluid.viscosity.model = "artificial";
     def.fluid.viscosity.alpha = 0.02;

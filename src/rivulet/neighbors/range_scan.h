@@ -39,51 +39,12 @@ struct SoaPositions {
     }
 };
 
-/// Calls f(j, r2) for every j in [b, e), in increasing order, with r2 = |xi - x_j|^2 < r2_max. r2 is summed
-/// over the axes in order, as length_squared() does, so the values are the scalar test's to the bit.
-/// The arrays must hold 3 entries past e (SoaPositions::resize pads them).
-template <int D, class F>
-inline void scan_range(const SoaPositions<D>& p, uint32_t b, uint32_t e, const Vec<D>& xi, float r2_max, F&& f) {
-    const float* xs[D];
-    f32x4 centre[D];
-    for (int a = 0; a < D; ++a) {
-        xs[a] = p.axis[a].data();
-        centre[a] = splat4(xi[a]);
-    }
-    const f32x4 limit = splat4(r2_max);
-    uint32_t j = b;
-    for (; j + 4 <= e; j += 4) {
-        f32x4 d = centre[0] - load4(xs[0] + j);
-        f32x4 r2 = d * d;
-        for (int a = 1; a < D; ++a) {
-            d = centre[a] - load4(xs[a] + j);
-            r2 += d * d;
-        }
-        for (unsigned hits = lane_mask(r2 < limit); hits; hits &= hits - 1) {
-            const unsigned k = lowest_lane(hits);
-            f(j + k, r2[k]);
-        }
-    }
-    if (j < e) {
-        // The last 1 to 3 candidates: four lanes loaded (the entries past e are later particles or
-        // padding), the lanes past e masked off.
-        f32x4 d = centre[0] - load4(xs[0] + j);
-        f32x4 r2 = d * d;
-        for (int a = 1; a < D; ++a) {
-            d = centre[a] - load4(xs[a] + j);
-            r2 += d * d;
-        }
-        for (unsigned hits = lane_mask(r2 < limit) & ((1u << (e - j)) - 1u); hits; hits &= hits - 1) {
-            const unsigned k = lowest_lane(hits);
-            f(j + k, r2[k]);
-        }
-    }
-}
-
-/// The same test, reported four candidates at a time for a vectorised use of the hits: f(j, r2, hits) for
+/// The distance test four candidates at a time, for a vectorised use of the hits: f(j, r2, hits) for
 /// every group of four candidates j, ..., j + 3 in [b, e) with at least one hit, r2 holding their four
 /// squared distances and bit k of `hits` set where candidate j + k is in [b, e) and within r2_max. Lanes
-/// without a hit hold arbitrary (finite) distances.
+/// without a hit hold arbitrary (finite) distances. r2 is summed over the axes in order, as length_squared()
+/// does, so the values are the scalar test's to the bit. The arrays must hold 3 entries past e
+/// (SoaPositions::resize pads them): the lanes past e are loaded (later particles or padding) and masked off.
 template <int D, class F>
 inline void scan_range4(const SoaPositions<D>& p, uint32_t b, uint32_t e, const Vec<D>& xi, float r2_max, F&& f) {
     const float* xs[D];
@@ -104,6 +65,18 @@ inline void scan_range4(const SoaPositions<D>& p, uint32_t b, uint32_t e, const 
         if (e - j < 4) hits &= (1u << (e - j)) - 1u;  // the lanes past e are later particles or padding
         if (hits) f(j, r2, hits);
     }
+}
+
+/// Calls f(j, r2) for every j in [b, e), in increasing order, with r2 = |xi - x_j|^2 < r2_max (scan_range4,
+/// hit by hit).
+template <int D, class F>
+inline void scan_range(const SoaPositions<D>& p, uint32_t b, uint32_t e, const Vec<D>& xi, float r2_max, F&& f) {
+    scan_range4(p, b, e, xi, r2_max, [&](uint32_t j, f32x4 r2, unsigned hits) {
+        for (; hits; hits &= hits - 1) {
+            const unsigned k = lowest_lane(hits);
+            f(j + k, r2[k]);
+        }
+    });
 }
 
 }  // namespace rivulet
