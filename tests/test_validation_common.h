@@ -166,17 +166,11 @@ inline rivulet::SimulationDef dam_break_2d(double a, int layers_per_a, double ta
 /// The 3D Martin & Moyce column: a x 2a x a of water in a closed tank 4a long, `tank_height` high and a deep,
 /// spacing a / layers_per_a (at a / 10: 10 x 20 x 10 = 2000 fluid particles).
 inline rivulet::SimulationDef dam_break_3d(double a, int layers_per_a, double tank_height) {
-    rivulet::SimulationDef def;
+    rivulet::SimulationDef def = dam_break_2d(a, layers_per_a, tank_height);
     def.description = "3D dam break, validation";
     def.dimension = 3;
-    def.particle_spacing = a / layers_per_a;
-    def.gravity = {0.0, -kGravity, 0.0};
-    def.domain.min = {0.0, 0.0, 0.0};
-    def.domain.max = {4.0 * a, tank_height, a};
-    rivulet::FluidBlockDef column;
-    column.min = {0.0, 0.0, 0.0};
-    column.max = {a, 2.0 * a, a};
-    def.fluid_blocks = {column};
+    def.domain.max[2] = a;
+    def.fluid_blocks[0].max[2] = a;
     return def;
 }
 
