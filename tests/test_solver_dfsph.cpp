@@ -30,4 +30,8 @@ TEST(SolverDfsph, TinyStepThenFullStepKeepsATankAtRest) { tiny_step_case("dfsph"
 
 TEST(SolverDfsph, RecomputedGradientFactorsGiveTheSameRun) { recomputed_gradients_case("dfsph"); }
 
+// The shipped hydrostatic_2d (deep_tank_case). Measured: largest speed 0.028 m/s over 1.5-2 s (limit 0.28).
+// Before the reversal damping and the bounded wall term (dfsph_bender2015.cpp) it blew up at t = 1.56 s.
+TEST(SolverDfsph, DeepTankAtRestStaysAtRest) { deep_tank_case("dfsph"); }
+
 }  // namespace

@@ -56,8 +56,16 @@
 //   the iterations (see below).
 // - Boundaries are Akinci et al. (2012) particles: they count in the density with rho0 V_b W_ib, in alpha and
 //   in both solvers' density change, and push with the mirrored pressure (p_b = p_i, hence the 2) plus its
-//   hydrostatic part, p_b - p_i = rho0 g . (x_b - x_i) where positive, added to a_i in step 2. Without the
-//   latter the layer next to the floor carries rho0 g dx too much pressure and near-wall particles jitter.
+//   hydrostatic part, p_b - p_i = rho0 g . (x_b - x_i), added to a_i in step 2. Without the latter the layer
+//   next to the floor carries rho0 g dx too much pressure and near-wall particles jitter. The hydrostatic
+//   part is bounded below by -p_i (p_i the last step's pressure), i.e. the mirrored wall pressure
+//   p_b = max(p_i + rho0 g . (x_b - x_i), 0) is the fluid's linear hydrostatic field continued into the wall
+//   and zero above the free surface. It was clamped at 0 (p_b >= p_i): wall particles above a fluid particle
+//   then lost their share of the vertical support, the columns along the side walls sank (0.1-0.3 m/s down
+//   both walls of the shipped hydrostatic_2d at t = 0.5 s) and drove a tank-wide vortex: largest speed
+//   0.07, 0.11, 0.23, 0.41 m/s at t = 2, 4, 6, 8 s (with the reversal damping below). Bounded: 0.03, 0.04,
+//   0.04, 0.07 m/s. Unbounded (p_b < 0 above the surface) the wall pulled surface particles up and a vortex
+//   grew from the top corner (0.41 m/s at 5 s).
 // kappa and kappa^v are per-particle attributes (World::add_attribute), so they follow the re-sort. The
 // displayed pressure is p_i = rho_i (kappa_i + kappa^v_i): kappa / rho is p / rho^2 of the SPH force.
 // solver.max_divergence_error is per step (mean Drho/Dt dt / rho0), as SPlisHSPlasH's maxErrorV (in %);
@@ -83,6 +91,20 @@ constexpr float kNoSource = -3.0e38f;
 // Jacobi relaxation factor. 0.7 instead of 0.5 cut the iterations of the first 60 steps of the 40k 2D dam
 // break from 29 to 21.4 per step (density + divergence); 1 diverges with the signed residual.
 constexpr float kRelaxation = 0.7f;
+// Factor on a particle's kappa increment when it reverses the sign of its previous increment (in the first
+// iteration: when it lowers the warm start). Relaxed Jacobi converges only for modes with
+// omega lambda < 2 (lambda an eigenvalue of the system over its diagonal alpha^-1); a disordered cluster of
+// particles can exceed that, and its kappa then flips between 0 and a value in every iteration. Measured in
+// the shipped hydrostatic_2d (4 mm, 50 x 50 particles, support ratio 2.5, 2 ms steps): at t = 1.088 s one
+// particle's kappa^v alternated 0 / 1.1 m^2/s^2 for 100 divergence iterations (residual 2.9e4 -> 4.6e4
+// kg/(m^3 s), the system's response to its kappa 2.9x the diagonal's), the iteration limit left the floor's
+// divergence pressure at 1369 instead of 1742 Pa, and the tank blew up 24 ms later. Halving reversing
+// increments gives such a mode the factor 1 - omega lambda / 2 (it converges for omega lambda < 4) and
+// leaves non-oscillating ones alone. With it the scene runs its 2 s (and 10 s, below); the 2D dam break a/40
+// of the tests 2.9 instead of 3.1 iterations per step, front 5.4% instead of 6.9% off Martin & Moyce,
+// largest single compression 6.5% instead of 7.7%; the 3D dam break at 9.7 mm (0.05%, to 0.5 s)
+// 4.39 + 1.00 instead of 5.22 + 1.64 iterations per step.
+constexpr float kReversalDamping = 0.5f;
 // The density solver starts from start_density() (pressure_solver.h): at most 1% of rho0 of a particle's
 // present compression is removed per step. On pressure_wave_2d (a block 11% denser than rest) 100
 // iterations left single particles 35% compressed after the first step; with the cap it runs. In the a/40
@@ -182,10 +204,12 @@ private:
                 const float sq = m * m * sum4(sq4);
                 Vec<D> hydro{};
                 const Vec<D> xi = w.fluid.x[i];
+                const float pi = std::max(w.fluid.p[i], 0.0f);
                 neighbors_.for_boundary(i, [&](uint32_t k, const Vec<D>& g) {
                     gb += g * (rho0 * w.boundary.volume[k]);
-                    // Hydrostatic part of the wall pressure, p_b - p_i = rho0 g . (x_b - x_i) where > 0.
-                    const float dp = std::max(rho0 * dot(w.c.gravity, w.boundary.x[k] - xi), 0.0f);
+                    // Hydrostatic part of the wall pressure, p_b - p_i = rho0 g . (x_b - x_i), where p_b
+                    // stays >= 0 (p_i: the last step's pressure; wall above the free surface: p_b = 0).
+                    const float dp = std::max(rho0 * dot(w.c.gravity, w.boundary.x[k] - xi), -pi);
                     hydro += g * (w.boundary.volume[k] * dp);
                 });
                 const float rhoi = w.fluid.rho[i];
@@ -266,8 +290,11 @@ private:
                 double sum = 0.0, res = 0.0;
                 for (size_t i = b; i < e; ++i) {
                     const float s = source(i);
-                    const float target = s == kNoSource ? 0.0f
-                                         : std::max(kappa[i] + kRelaxation * s * alpha_[i] * to_kappa_scale, 0.0f);
+                    // dk_ still holds this particle's last increment (or its warm start): an increment
+                    // that reverses it is halved (kReversalDamping, above).
+                    float change = kRelaxation * s * alpha_[i] * to_kappa_scale;
+                    if (change * dk_[i] < 0.0f) change *= kReversalDamping;
+                    const float target = s == kNoSource ? 0.0f : std::max(kappa[i] + change, 0.0f);
                     dk_[i] = (target - kappa[i]) / w.fluid.rho[i];
                     kappa[i] = target;
                     if (s != kNoSource) {
