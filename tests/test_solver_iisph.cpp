@@ -25,6 +25,14 @@ TEST(SolverIisph, MoreIterationsLowerTheDensityError) { convergence_case("iisph"
 // 2 threads).
 TEST(SolverIisph, NoLeakageNoExplosion2DWithObstacle) { obstacle_2d_case("iisph"); }
 
+// Frames landing on output times (short_steps_case, test_solver_cases.h): blew up at t = 0.16 s (density
+// error 1.03) before steps shortened to land on an output time corrected only dt / dt_free of the present
+// error. The isolated 1 us step against a control run (tiny_step_case) is not enabled for IISPH: before, the
+// 1 us step sent a particle through the wall; now the 20 steps after it reach 1.5 to 2.04 times the control's
+// largest speed (0.039-0.045 against 0.021-0.029 m/s) under 1e-6 relative perturbations of the source term,
+// so the case's 2x sits inside IISPH's scatter (PCISPH 0.75-1.15x, DFSPH 1.55x).
+TEST(SolverIisph, ShortStepsAtOutputTimesDoNotBlowUp) { short_steps_case("iisph"); }
+
 TEST(SolverIisph, RecomputedGradientFactorsGiveTheSameRun) { recomputed_gradients_case("iisph"); }
 
 }  // namespace

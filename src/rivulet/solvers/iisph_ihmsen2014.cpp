@@ -14,11 +14,15 @@
 //   v_i^adv    = v_i + dt a_i^np                                            (gravity + viscosity)
 //   d_ii       = -dt^2 (sum_j m / rho_i^2 grad W_ij + gamma sum_b psi_b / rho_i^2 grad W_ib)   (paper eq. 9,
 //                gamma = 1: the particle's own share of the boundary pair force)
-//   rho_i^adv  = rho_i + dt (sum_j m (v_i^adv - v_j^adv) . grad W_ij + sum_b psi_b v_i^adv . grad W_ib)
+//   rho_i^adv  = rho0 + (dt / dt_free) (rho_i - rho0)
+//                + dt (sum_j m (v_i^adv - v_j^adv) . grad W_ij + sum_b psi_b v_i^adv . grad W_ib)
+//                (dt_free: the step the CFL and common limits allow; dt < dt_free only for a step shortened
+//                to land on an output time, below; a full step has rho_i + dt (...), as the paper)
 //   a_ii       = sum_j m (d_ii - d_ji) . grad W_ij + sum_b psi_b d_ii . grad W_ib,
 //                d_ji = -dt^2 m / rho_i^2 grad W_ji = dt^2 m / rho_i^2 grad W_ij             (eq. 12)
 //   p_i^0      = p_i(previous step) / 2                                     (warm start, kept in cell order
-//                                                                            with World::add_attribute)
+//                                                                            with World::add_attribute;
+//                times min(1, dt_last / dt) after a step shortened to land on an output time, below)
 //   relaxed Jacobi, omega = 0.5 (eq. 13), iteration l:
 //     p_b^l    = max(0, (sum_f p_f^l W_bf + rho0 g . sum_f (x_b - x_f) W_bf) / sum_f W_bf)
 //     S_i      = sum_j d_ij p_j^l + sum_b e_ib p_b^l = -dt^2 (sum_j m p_j^l / rho_j^2 grad W_ij
@@ -35,6 +39,20 @@
 //   over-expands shows no compression, and the excess pressure launched particles in our measurements.)
 //   a_i = a_i^np + a_i^p with dt^2 a_i^p = d_ii p_i + S_i (p_b from the final p), then v += dt a,
 //   x += dt v (symplectic Euler).
+//
+// Steps shortened to land on an output time (`rivulet run --every`, Simulation::advance_to, the web page's
+// frames) correct only dt / dt_free of the present density error, and the next step's warm start is scaled
+// by min(1, dt_last / dt), as DFSPH and PCISPH do. The paper's step removes the whole present error in any
+// dt, with a pressure ~ 1/dt^2 and a velocity of the error's displacement over dt; half of that pressure,
+// warm-starting the next, full-length step, is then applied over a step up to hundreds of times longer.
+// Measured (Release, 2 threads): the comparison's 2D dam break (39,903 particles, spacing 1.03 mm,
+// dt_max 0.5 ms, frames every 5 ms, scripts/compare-solvers.sh) blew up at t = 0.0301 s (step 62): step 61,
+// 2.9 us long, landed on t = 0.03 s, raised the largest speed from 0.78 to 3.06 m/s, and the next step ran
+// 100 iterations to a largest compression of 69%; now it runs its 0.1 s (290 steps, 20.8 iterations per
+// step, mean density error 0.096%). The shipped dam_break_2d at dt_max 1 ms blew up at t = 0.1003 s after a
+// 7.1 us step onto t = 0.1 s (pressures up to 10 MPa in that step), and now runs. A 1 us step in the settled
+// tank sent a particle through the wall; now the 20 steps after it reach 1.5 to 2.04 times the largest
+// speed of a control run without it (tests/test_solver_iisph.cpp). Full steps are unchanged to the bit.
 #include <algorithm>
 #include <cmath>
 #include <memory>
@@ -61,6 +79,7 @@ public:
         double dt = 0.0;
         StepResult early;
         if (!begin_projection_step(w, neighbors_, dt_cap, dt, this->report_, early)) return early;
+        const double dt_free = allowed_dt(w, 0.0);  // the step the CFL condition allows (dt may be shorter)
 
         const size_t n = w.fluid.size();
         const size_t chunks = chunk_count(n, kGrain);
@@ -82,7 +101,12 @@ public:
         const std::vector<float>& volume = w.boundary.volume;
         std::vector<float>& warm = w.attribute(previous_pressure_);
         std::vector<float>& p = w.fluid.p;
-
+        // After a step shortened to land on an output time, the warm start is scaled by dt_last / dt (see
+        // the header comment).
+        const float warm_scale = kWarmStart * (last_short_ ? std::min(1.0f, last_dt_ / fdt) : 1.0f);
+        // Share of the present density error rho_i - rho0 this step corrects: dt / dt_free (a step shortened
+        // to land on an output time corrects only its share; see the header comment).
+        const float fraction = static_cast<float>(std::min(1.0, dt / dt_free));
         // d_ii and the advected velocity.
         parallel_for(*w.jobs, n, kGrain, [&](size_t b, size_t e) {
             for (size_t i = b; i < e; ++i) {
@@ -108,9 +132,12 @@ public:
                 // Static boundary: sum_b psi_b x . grad W_ib = rho0 x . sum_b V_b grad W_ib.
                 div += rho0 * dot(vi, boundary_grad_[i]);
                 aii += rho0 * dot(dii, boundary_grad_[i]);
-                b_[i] = rho0 - (rho[i] + fdt * div);  // rho0 - rho_adv
+                // rho0 - rho_adv with rho_adv = rho0 + fraction (rho_i - rho0) + dt div (rho_i itself for a
+                // full step, so that full steps compute what they did before, to the bit)
+                const float rho_start = fraction < 1.0f ? rho0 + fraction * (rho[i] - rho0) : rho[i];
+                b_[i] = rho0 - (rho_start + fdt * div);
                 a_ii_[i] = aii;
-                p[i] = kWarmStart * warm[i];
+                p[i] = warm_scale * warm[i];
             }
         });
 
@@ -185,6 +212,8 @@ public:
                 warm[i] = p[i];
             }
         });
+        last_dt_ = fdt;
+        last_short_ = dt < dt_free;
         this->report_ = SolverReport{iterations, 0, reached};
         return integrate_step(w, dt);
     }
@@ -196,6 +225,8 @@ public:
 
 private:
     size_t previous_pressure_;  // World attribute: last step's pressure (Pa), for the warm start
+    float last_dt_ = 0.0f;      // the last step (s), 0 before the first
+    bool last_short_ = false;   // the last step was shorter than the CFL step (it landed on an output time)
     NeighborList<D> neighbors_;
     PressureBoundary<D> boundary_pressure_;
     std::vector<Vec<D>> d_ii_, v_adv_, S_, boundary_grad_;  // boundary_grad_ = sum_b V_b grad W_ib
