@@ -85,12 +85,13 @@ for line in open(sys.argv[1]):
   fi
 fi
 if [ -z "${REPORT_ONLY:-}" ] && want threads; then
-  # Thread series, 3D and 2D WCSPH dam break at ~10k, 40k, 160k.
+  # Thread series, 3D and 2D WCSPH dam break at ~10k, 40k, 160k (named: the scenes' solver is DFSPH, the
+  # default; WCSPH's step does the same work whatever the flow, so its series compares across commits).
   for n in $sizes; do
     s3="$(spacing 3 $n)"; s2="$(spacing 2 $n)"; st="$(steps_for $n)"
     for t in 1 2; do
-      run threads3d "$n" dam_break_3d "$t" "$st" 2 --set "particle_spacing=$s3"
-      run threads2d "$n" dam_break_2d "$t" "$st" 2 --set "particle_spacing=$s2"
+      run threads3d "$n" dam_break_3d "$t" "$st" 2 --set "particle_spacing=$s3" --set solver.name=wcsph
+      run threads2d "$n" dam_break_2d "$t" "$st" 2 --set "particle_spacing=$s2" --set solver.name=wcsph
     done
   done
 fi
@@ -98,7 +99,7 @@ if [ -z "${REPORT_ONLY:-}" ] && want scaling; then
   # Scaling series beyond 160k (3D, 2 threads); the points up to 160k come from the thread series.
   for n in 400000 1000000; do
     if [ "$n" -gt "$scaling_max" ]; then continue; fi
-    run threads3d "$n" dam_break_3d 2 "$(steps_for $n)" 1 --set "particle_spacing=$(spacing 3 $n)"
+    run threads3d "$n" dam_break_3d 2 "$(steps_for $n)" 1 --set "particle_spacing=$(spacing 3 $n)" --set solver.name=wcsph
   done
 fi
 if [ -z "${REPORT_ONLY:-}" ] && want dfsph; then

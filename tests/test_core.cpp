@@ -14,6 +14,7 @@ namespace {
 
 SimulationDef small_dam_break(int dimension) {
     SimulationDef def;
+    def.solver.name = "wcsph";  // the core (WCSPH) validation; the default solver is DFSPH
     def.dimension = dimension;
     def.particle_spacing = 0.01;
     def.domain.min = {0, 0, 0};

@@ -83,7 +83,7 @@ TEST(Scene, DamBreakIsMartinMoyceGeometry) {
     EXPECT_DOUBLE_EQ(def.domain.max[0], 4 * a);
     EXPECT_DOUBLE_EQ(def.particle_spacing, a / 50);
     EXPECT_EQ(estimate_fluid_particles(def), 5000u);
-    EXPECT_EQ(def.solver.name, "wcsph");
+    EXPECT_EQ(def.solver.name, "dfsph");
     EXPECT_EQ(def.output.format, "vtk");
 }
 

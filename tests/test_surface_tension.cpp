@@ -44,6 +44,7 @@ double outline_spread(const rivulet::Simulation& sim) {
 // 0.3 m box, zero gravity, WCSPH (c0 = 30 m/s), artificial viscosity alpha = 0.02.
 rivulet::SimulationDef drop_def(double gamma) {
     rivulet::SimulationDef def;
+    def.solver.name = "wcsph";  // the core (WCSPH) validation; the default solver is DFSPH
     def.description = "zero-g drop, surface tension test";
     def.dimension = 2;
     def.particle_spacing = 0.004;

@@ -150,6 +150,7 @@ inline std::string run_until(rivulet::Simulation& sim, double t_end, int every,
 /// 4a wide (floor y = 0, left wall x = 0), at spacing a / `layers_per_a`.
 inline rivulet::SimulationDef dam_break_2d(double a, int layers_per_a, double tank_height) {
     rivulet::SimulationDef def;
+    def.solver.name = "wcsph";  // the core (WCSPH) validation; the default solver is DFSPH
     def.description = "Martin & Moyce (1952) dam break, validation";
     def.dimension = 2;
     def.particle_spacing = a / layers_per_a;

@@ -20,6 +20,7 @@ using namespace rivulet_validation;
 // (settled depth d = 5 cm), so the liquid sloshes from wall to wall about seven times.
 TEST(ValidationEnergy, ClosedTankNeverGainsEnergy) {
     rivulet::SimulationDef def;
+    def.solver.name = "wcsph";  // the core (WCSPH) validation; the default solver is DFSPH
     def.description = "closed-tank slosh, validation";
     def.dimension = 2;
     def.particle_spacing = 0.005;

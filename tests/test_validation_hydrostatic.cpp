@@ -41,6 +41,7 @@ constexpr double kSettleTime = kRelaxTime + kFreeTime;
 
 rivulet::SimulationDef hydrostatic_def() {
     rivulet::SimulationDef def;
+    def.solver.name = "wcsph";  // the core (WCSPH) validation; the default solver is DFSPH
     def.description = "hydrostatic tank, validation";
     def.dimension = 2;
     def.particle_spacing = kSpacing;

@@ -34,6 +34,7 @@ double momentum_scale(const rivulet::Simulation& s) {
 // (from B's vertical motion and A's extra mass), and no wall within reach during the 0.12 s run.
 TEST(ValidationMomentum, ConservedWithoutGravityAndWalls) {
     rivulet::SimulationDef def;
+    def.solver.name = "wcsph";  // the core (WCSPH) validation; the default solver is DFSPH
     def.description = "colliding blobs without gravity, validation";
     def.dimension = 2;
     def.particle_spacing = 0.005;

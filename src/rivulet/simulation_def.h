@@ -76,7 +76,7 @@ struct PbfDef {
 
 /// Pressure solver and time stepping.
 struct SolverDef {
-    std::string name = "wcsph";         ///< Registered solver name (see solver_names()).
+    std::string name = "dfsph";         ///< Registered solver name (see solver_names()); the default is docs/solvers.md's pick.
     double cfl = 0.4;                   ///< CFL number: dt <= cfl * h / (c0 + v_max) (WCSPH) or cfl * h / v_max.
     double dt_min = 1.0e-7;             ///< A step that would be shorter is an explosion (s).
     double dt_max = 2.0e-3;             ///< Longest step allowed (s).

@@ -12,6 +12,6 @@ for key in ("particles", "steps", "wall_seconds", "particle_steps_per_second", "
             "density_error_avg", "solver", "threads", "dimension", "memory_bytes"):
     assert key in j, key
 assert j["particles"] == 200 and j["steps"] == 5 and j["threads"] == 1 and j["dimension"] == 2, j
-assert j["solver"] == "wcsph", j
+assert j["solver"] == "dfsph", j  # the solver named by the scene (the default)
 print("OK", j)
 '

@@ -11,7 +11,7 @@ trap 'rm -rf "$tmp"' EXIT
 out="$tmp/out"
 fail() { echo "FAIL: $*"; exit 1; }
 "$rivulet" run dam_break_2d --until 0.3 --every 0.01 --out "$out" --threads 1 --set particle_spacing=0.0146 \
-  --set solver.blowup_density_error=0.003 >"$tmp/stdout" 2>"$tmp/stderr"
+  --set solver.name=wcsph --set solver.blowup_density_error=0.003 >"$tmp/stdout" 2>"$tmp/stderr"
 rc=$?
 cat "$tmp/stderr" "$tmp/stdout"
 [ "$rc" = 3 ] || fail "exit code $rc, expected 3"

@@ -59,7 +59,7 @@ describe('WebSimulation', () => {
     const v = JSON.parse(sim.valuesJson());
     assert.equal(v.particle_spacing, 0.01);
     assert.equal(v['fluid.viscosity.alpha'], 0.05);
-    assert.equal(sim.solver(), 'wcsph');
+    assert.equal(sim.solver(), 'dfsph');
     sim.delete();
   });
 

@@ -28,6 +28,9 @@ const repeats = Number(opt('repeats', '5'));
 const warmup = Number(opt('warmup', '5'));
 const outFile = opt('out', null);
 const scene = 'dam_break_2d';
+// The series is WCSPH's (the scene's own solver is DFSPH since it became the default): its step does the
+// same work whatever the flow, and docs/benchmarks-web.md's figures are WCSPH's.
+const solver = process.env.RIVULET_BENCH_SOLVER || 'wcsph';
 // The column is a = 0.146 m wide and 2a high: N ~ 0.146 * 0.292 / spacing^2.
 const spacingFor = (n) => Number(Math.sqrt((0.146 * 0.292) / n).toPrecision(3));
 
@@ -44,7 +47,7 @@ function native(spacing, threads) {
   const rates = [];
   let particles = 0;
   for (let r = 0; r < repeats; ++r) {
-    const out = execFileSync(nativeBin, ['bench', scene, '--set', `particle_spacing=${spacing}`, '--steps', String(steps),
+    const out = execFileSync(nativeBin, ['bench', scene, '--set', `particle_spacing=${spacing}`, '--set', `solver.name=${solver}`, '--steps', String(steps),
       '--warmup', String(r === 0 ? warmup : 1), '--threads', String(threads), '--json'], { encoding: 'utf8' });
     const j = JSON.parse(out.trim().split('\n').pop());
     rates.push(j.steps / j.wall_seconds);
@@ -66,7 +69,7 @@ const chromeVersion = context.browser()?.version() ?? 'chromium';
 
 async function browser(spacing, build) {
   const page = await context.newPage();
-  const q = `scene=${scene}&spacing=${spacing}&steps=${steps}&repeats=${repeats}&warmup=${warmup}&build=${build}`;
+  const q = `scene=${scene}&spacing=${spacing}&set=solver.name%3D${solver}&steps=${steps}&repeats=${repeats}&warmup=${warmup}&build=${build}`;
   await page.goto(`${base}bench.html?${q}`);
   await page.waitForFunction(() => window.benchResult, null, { timeout: 60000 });
   const r = await page.evaluate(() => window.benchResult);
