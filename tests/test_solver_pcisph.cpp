@@ -30,7 +30,8 @@ TEST(SolverPcisph, NoLeakageNoExplosion2DWithObstacle) { obstacle_2d_case("pcisp
 TEST(SolverPcisph, ShortStepsAtOutputTimesDoNotBlowUp) { short_steps_case("pcisph"); }
 TEST(SolverPcisph, TinyStepThenFullStepKeepsATankAtRest) { tiny_step_case("pcisph"); }
 
-// The shipped hydrostatic_2d (deep_tank_case). Measured: largest speed 0.085 m/s over 1.5-2 s (limit 0.28).
+// The shipped hydrostatic_2d (deep_tank_case). Measured: largest speed 0.052 m/s over 1.5-2 s (limit 0.28);
+// 0.085 m/s with the walls' hydrostatic pressure clamped at p_b >= p_i.
 TEST(SolverPcisph, DeepTankAtRestStaysAtRest) { deep_tank_case("pcisph"); }
 
 }  // namespace

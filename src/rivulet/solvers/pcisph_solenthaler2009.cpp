@@ -70,9 +70,13 @@
 //    0.3 x: 4.3 to 29 per step (at most 29 to 47); at 0.25: 9.2 (at most 29, at 4ac6a3c 56). From zero the
 //    first iteration leaves 0.110% / 0.109% there. Keeping p_s + p_c in full as the next steady warm start
 //    over-expanded the tank (mean error 0.01-0.02%, 0.2-0.4 m/s) and failed the convergence test too.
-//  - The walls' hydrostatic pressure p_b - p_i = rho0 g . (x_b - x_i) (where > 0) is added to the mirrored
-//    wall pressure, as DFSPH and PBF do (a constant force per step, so in a^np). Without it the floor's
-//    mirrored push under-supports the column: the profile at ratio 2.5 is 1.81% worst (with it 1.08%;
+//  - The walls' hydrostatic pressure p_b - p_i = rho0 g . (x_b - x_i), bounded so that p_b >= 0 (p_i the
+//    last step's pressure), is added to the mirrored wall pressure, as DFSPH does (PBF clamps it at >= 0).
+//    Clamped at >= 0 (p_b >= p_i) the wall particles above a fluid particle gave no vertical support and
+//    the side-wall columns sank: in the shipped hydrostatic_2d (4 mm, 4 s) the largest speed was 0.08-0.10
+//    m/s, bounded 0.009-0.021 m/s (deep_tank_case 0.085 -> 0.052 m/s); profile at ratio 2.5 1.08% -> 1.49%,
+//    obstacle 8.1% -> 7.6%, dam break a/40 front 6.9% either way. The term is a constant force per step,
+//    so it goes in a^np. Without it (measured earlier) the floor's mirrored push under-supports the column: the profile at ratio 2.5 is 1.81% worst (with it 1.08%;
 //    with the correction warm-started at half, 2.04% against 1.16%, every layer about 1% of rho g H high),
 //    at ratio 2 16.2 + 1.0 iterations per step instead of 12.7 + 1.0.
 //  - Steps shorter than the CFL step (ones that land on an output time) correct only dt / dt_free of the
@@ -170,10 +174,12 @@ public:
             for (size_t i = b; i < e; ++i) {
                 Vec<D> bg{}, hydro{};
                 const Vec<D> xi = w.fluid.x[i];
+                const float pi = std::max(p[i], 0.0f);  // the last step's pressure
                 neighbors_.for_boundary(i, [&](uint32_t k, const Vec<D>& g) {
                     bg += g * w.boundary.volume[k];
-                    // Hydrostatic part of the wall pressure, p_b - p_i = rho0 g . (x_b - x_i) where > 0.
-                    const float dp = std::max(rho0 * dot(w.c.gravity, w.boundary.x[k] - xi), 0.0f);
+                    // Hydrostatic part of the wall pressure, p_b - p_i = rho0 g . (x_b - x_i), with p_b >= 0
+                    // (see the header comment).
+                    const float dp = std::max(rho0 * dot(w.c.gravity, w.boundary.x[k] - xi), -pi);
                     hydro += g * (w.boundary.volume[k] * dp);
                 });
                 a_np_[i] = a[i] - hydro * (1.0f / rho0);
