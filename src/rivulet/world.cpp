@@ -335,9 +335,49 @@ size_t World<D>::add_attribute(float initial) {
     return extra_.size() - 1;
 }
 
+// The kernel part of the density pass for the pairs (i, index[k]), k in [k0, k1), four at a time:
+// returns sum_k weight_k W(r_k) summed pair by pair in k order (weight = 1 without `weights`), and where
+// asked stores F = W'(r)/r at factor[k - k0], or the gradient (x_i - x_j) F (0 for the particle itself)
+// per axis at grad[a].tail()[k - k0]; the stores are four lanes wide (the buffers hold 3 entries of room
+// past k1). The offsets are made from the per-axis positions as the distance test made them, so r, W and F are
+// the values the test's lanes would have given, to the bit.
+template <int D>
+float World<D>::listed_pairs_spline(const SoaPositions<D>& p, const uint32_t* index, uint32_t k0, uint32_t k1,
+                                    const Vec<D>& xi, const float* weights, float* factor, ListBuffer<float>* grad) const {
+    const f32x4 r_min = splat4(1e-12f * c.H), zero = splat4(0.0f);
+    f32x4 centre[D];
+    float* g[D] = {};
+    for (int a = 0; a < D; ++a) {
+        centre[a] = splat4(xi[a]);
+        if (grad) g[a] = grad[a].tail();
+    }
+    float sum = 0.0f;
+    for (uint32_t k = k0; k < k1; k += 4) {
+        uint32_t j[4] = {index[k], index[k], index[k], index[k]};  // lanes past k1: a valid index
+        for (uint32_t l = 1; l < 4; ++l) {
+            if (k + l < k1) j[l] = index[k + l];
+        }
+        f32x4 d[D];
+        for (int a = 0; a < D; ++a) d[a] = centre[a] - gather4(p.axis[a].data(), j);
+        f32x4 r2 = d[0] * d[0];
+        for (int a = 1; a < D; ++a) r2 += d[a] * d[a];
+        const f32x4 r = sqrt4(r2);
+        f32x4 f;
+        f32x4 w = c.kernel.value_and_factor4(r, f);
+        if (weights) w *= gather4(weights, j);
+        const uint32_t lanes = std::min(k1 - k, 4u);
+        for (uint32_t l = 0; l < lanes; ++l) sum += w[l];
+        if (factor) store4(factor + (k - k0), f);  // boundary pairs: r > 0, walls are apart from fluid
+        if (grad) {
+            f = select4(r > r_min, f, zero);  // the particle itself: no gradient
+            for (int a = 0; a < D; ++a) store4(g[a] + (k - k0), d[a] * f);
+        }
+    }
+    return sum;
+}
+
 template <int D>
 void World<D>::compute_density(bool cache_gradient_factors) {
-    const Kernel<D>& W = c.kernel;
     const float m = c.mass, rho0 = c.rest_density;
     // The same pass records every particle's fluid neighbours for the force passes of this step.
     const size_t n = fluid.size();
@@ -348,34 +388,44 @@ void World<D>::compute_density(bool cache_gradient_factors) {
     exact_factors_ = cache_gradient_factors;
     const bool store = cache_gradient_factors && def.solver.cache_gradients;
     if (factors_stored_ && !store) {  // switched off: give the memory back
-        for (auto& l : list_f_) l = ListBuffer<float>();
         for (auto& l : boundary_list_f_) l = ListBuffer<float>();
+        for (auto& axis : list_g_) std::vector<ListBuffer<float>>().swap(axis);
     }
     factors_stored_ = store;
     if (cache_gradient_factors) {  // one (possibly empty) factor buffer per chunk, for the visitors' pointers
-        list_f_.resize(chunk_count(n, kGrain));
         boundary_list_f_.resize(chunk_count(n, kGrain));
     }
+    if (store)
+        for (auto& axis : list_g_) axis.resize(chunk_count(n, kGrain));
     fluid_soa_.resize(n);
     parallel_for(*jobs, n, 4 * kGrain, [&](size_t b, size_t e) { fluid_soa_.copy(fluid.x.data(), b, e); });
     boundary_wet_.assign(boundary.size(), 0);
     uint8_t* wet = boundary_wet_.data();
     const float H2 = c.H * c.H;
+    // Fluid neighbours (self included) of a particle inside a rest lattice: the support's volume over the
+    // spacing^D (33.5 in 3D, 12.6 in 2D at support ratio 2).
+    const double ratio = c.H / c.spacing;
+    const size_t rest_count = static_cast<size_t>(D == 3 ? 4.18879 * ratio * ratio * ratio : 3.14159 * ratio * ratio);
     parallel_for(*jobs, n, kGrain, [&](size_t b, size_t e) {
         // Filled through local buffers: the chunk buffers' sizes sit next to each other, and two threads
         // appending to neighbouring chunks would share their cache line on every append.
         const size_t chunk = b / kGrain;
         ListBuffer<uint32_t> list, blist;
-        ListBuffer<float> lf, blf;
+        ListBuffer<float> blf, lg[D];
         std::swap(list, list_chunks_[chunk]);
         std::swap(blist, boundary_list_chunks_[chunk]);
         list.clear();
         blist.clear();
+        // A first fill starts at 3/4 of the rest lattice's count (a no-op once the capacity has settled).
+        list.reserve_total((e - b) * rest_count * 3 / 4);
         if (store) {
-            std::swap(lf, list_f_[chunk]);
             std::swap(blf, boundary_list_f_[chunk]);
-            lf.clear();
             blf.clear();
+            for (int a = 0; a < D; ++a) {
+                std::swap(lg[a], list_g_[a][chunk]);
+                lg[a].clear();
+                lg[a].reserve_total((e - b) * rest_count * 3 / 4);
+            }
         }
         // W and F = W'(r) / r: from the r^2 tables (no square root) for WCSPH, from the spline itself when the
         // gradient factors are cached for a projection solver. The tables' 1e-6 differences were measured to
@@ -385,32 +435,27 @@ void World<D>::compute_density(bool cache_gradient_factors) {
         // group with a hit at once (Kernel::value_and_factor4: no branch per pair, whose two pieces the pairs
         // take about equally often); the sums are made hit by hit, in the candidates' order.
         const KernelTable<D>& T = c.kernel_table;
-        const f32x4 r_min = splat4(1e-12f * c.H), zero = splat4(0.0f);
         for (size_t i = b; i < e; ++i) {
             const Vec<D> xi = fluid.x[i];
             float fluid_sum = 0.0f, boundary_sum = 0.0f;
             if (cache_gradient_factors) {
+                // Two phases: the distance test lists the hits (indices only), then the spline, F and the
+                // gradients are made for the listed pairs four at a time (every lane a hit: about a third
+                // of the candidate groups have one, and the per-hit extraction of lanes is gone). The
+                // sums are made pair by pair in list order, which is the candidates' order, as before.
+                const uint32_t k0 = static_cast<uint32_t>(list.size());
                 grid.for_each_range(xi, [&](uint32_t rb, uint32_t re) {
                     list.reserve_more(re - rb);
-                    if (store) lf.reserve_more(re - rb);
-                    scan_range4(fluid_soa_, rb, re, xi, H2, [&](uint32_t j, f32x4 r2, unsigned hits) {
-                        const f32x4 r = sqrt4(r2);
-                        f32x4 f;
-                        const f32x4 w = W.value_and_factor4(r, f);
-                        f = select4(r > r_min, f, zero);  // the particle itself: no gradient
-                        // The sum in a local: through the captured reference it stayed in memory (the
-                        // appends store floats the compiler cannot tell apart from it), a store-to-load
-                        // chain per hit.
-                        float sum = fluid_sum;
-                        for (; hits; hits &= hits - 1) {
-                            const unsigned k = lowest_lane(hits);
-                            sum += w[k];
-                            list.append(j + k);
-                            if (store) lf.append(f[k]);
-                        }
-                        fluid_sum = sum;
+                    scan_range4(fluid_soa_, rb, re, xi, H2, [&](uint32_t j, f32x4, unsigned hits) {
+                        for (; hits; hits &= hits - 1) list.append(j + lowest_lane(hits));
                     });
                 });
+                const uint32_t k1 = static_cast<uint32_t>(list.size());
+                if (store)
+                    for (int a = 0; a < D; ++a) lg[a].reserve_more(k1 - lg[a].size() + 3);
+                fluid_sum = listed_pairs_spline(fluid_soa_, list.data(), k0, k1, xi, nullptr, nullptr, store ? lg : nullptr);
+                if (store)
+                    for (int a = 0; a < D; ++a) lg[a].resize_to(k1);
             } else {
                 grid.for_each_range(xi, [&](uint32_t rb, uint32_t re) {
                     list.reserve_more(re - rb);
@@ -422,24 +467,22 @@ void World<D>::compute_density(bool cache_gradient_factors) {
             }
             list_end_[i] = static_cast<uint32_t>(list.size());
             if (cache_gradient_factors) {
+                const uint32_t k0 = static_cast<uint32_t>(blist.size());
                 boundary.grid.for_each_range(xi, [&](uint32_t rb, uint32_t re) {
                     blist.reserve_more(re - rb);
-                    if (store) blf.reserve_more(re - rb);
-                    scan_range4(boundary.soa, rb, re, xi, H2, [&](uint32_t k0, f32x4 r2, unsigned hits) {
-                        f32x4 f;
-                        const f32x4 w = W.value_and_factor4(sqrt4(r2), f);  // r > 0: walls are apart from fluid
-                        float sum = boundary_sum;
+                    scan_range4(boundary.soa, rb, re, xi, H2, [&](uint32_t kb, f32x4, unsigned hits) {
                         for (; hits; hits &= hits - 1) {
-                            const unsigned l = lowest_lane(hits);
-                            const uint32_t k = k0 + l;
-                            sum += boundary.volume[k] * w[l];
+                            const uint32_t k = kb + lowest_lane(hits);
                             blist.append(k);
                             __atomic_store_n(wet + k, uint8_t{1}, __ATOMIC_RELAXED);  // other threads store the same 1
-                            if (store) blf.append(f[l]);
                         }
-                        boundary_sum = sum;
                     });
                 });
+                const uint32_t k1 = static_cast<uint32_t>(blist.size());
+                if (store) blf.reserve_more(k1 - blf.size() + 3);
+                boundary_sum = listed_pairs_spline(boundary.soa, blist.data(), k0, k1, xi, boundary.volume.data(),
+                                                   store ? blf.tail() : nullptr, nullptr);
+                if (store) blf.resize_to(k1);
             } else {
                 boundary.grid.for_each_range(xi, [&](uint32_t rb, uint32_t re) {
                     blist.reserve_more(re - rb);
@@ -456,8 +499,8 @@ void World<D>::compute_density(bool cache_gradient_factors) {
         std::swap(list, list_chunks_[chunk]);
         std::swap(blist, boundary_list_chunks_[chunk]);
         if (store) {
-            std::swap(lf, list_f_[chunk]);
             std::swap(blf, boundary_list_f_[chunk]);
+            for (int a = 0; a < D; ++a) std::swap(lg[a], list_g_[a][chunk]);
         }
     });
     list_valid_ = true;
@@ -803,9 +846,12 @@ size_t World<D>::memory_bytes() const {
     for (const auto& attr : extra_) total += bytes_of(attr);
     for (const auto& list : list_chunks_) total += list.memory_bytes();
     for (const auto& list : boundary_list_chunks_) total += list.memory_bytes();
-    for (const auto& list : list_f_) total += list.memory_bytes();
     for (const auto& list : boundary_list_f_) total += list.memory_bytes();
-    total += bytes_of(list_f_) + bytes_of(boundary_list_f_);
+    for (const auto& axis : list_g_) {
+        for (const auto& list : axis) total += list.memory_bytes();
+        total += bytes_of(axis);
+    }
+    total += bytes_of(boundary_list_f_);
     total += bytes_of(boundary_list_chunks_) + bytes_of(boundary_list_end_) + bytes_of(boundary_wet_);
     total += bytes_of(list_chunks_) + bytes_of(list_end_) + bytes_of(boundary_pressure_term_);
     total += bytes_of(surface_normals);

@@ -202,19 +202,70 @@ public:
     /// zero gradient (cached factors only).
     template <class F>
     void for_each_listed_fluid_gradient(size_t i, F&& f) const {
-        visit_factors(list_chunks_[i / kGrain].data(), list_f_[i / kGrain].data(), list_end_, i, fluid.x.data(),
+        if (factors_stored_) {  // the gradients kept per pair: the same products x_ij F, made once
+            const size_t chunk = i / kGrain;
+            const uint32_t* index = list_chunks_[chunk].data();
+            const float* g[D];
+            for (int d = 0; d < D; ++d) g[d] = list_g_[d][chunk].data();
+            for (uint32_t k = i % kGrain == 0 ? 0u : list_end_[i - 1], e = list_end_[i]; k < e; ++k) {
+                Vec<D> gk;
+                for (int d = 0; d < D; ++d) gk[d] = g[d][k];
+                f(index[k], gk);
+            }
+            return;
+        }
+        visit_factors(list_chunks_[i / kGrain].data(), nullptr, list_end_, i, fluid.x.data(),
                       [&](uint32_t j, const Vec<D>& xij, float fk) { f(j, xij * fk); });
+    }
+    /// Calls f(j, g) for the listed fluid neighbours of fluid particle i four at a time (cached factors
+    /// only), for vectorised sweeps: j points at four neighbour indices and g[d] holds component d of their
+    /// four gradients grad_i W_ij = (x_i - x_j) F. i itself is among them (zero gradient), and a last group
+    /// of fewer than four is padded with zero-gradient lanes whose index is valid. With the factors kept
+    /// (solver.cache_gradients) the gradients are read as made by compute_density() (three loads per
+    /// group, no gather of x_j), else made from the offsets and factors as for_each_listed_fluid_pair4's.
+    template <class F>
+    void for_each_listed_fluid_gradient4(size_t i, F&& f) const {
+        if (!factors_stored_) {
+            for_each_listed_fluid_pair4(i, [&](const uint32_t* j, const f32x4 (&dx)[D], f32x4 fk) {
+                f32x4 g[D];
+                for (int d = 0; d < D; ++d) g[d] = dx[d] * fk;
+                f(j, static_cast<const f32x4(&)[D]>(g));
+            });
+            return;
+        }
+        const size_t chunk = i / kGrain;
+        const uint32_t* index = list_chunks_[chunk].data();
+        const float* gs[D];
+        for (int d = 0; d < D; ++d) gs[d] = list_g_[d][chunk].data();
+        uint32_t k = i % kGrain == 0 ? 0u : list_end_[i - 1];
+        const uint32_t e = list_end_[i];
+        f32x4 g[D];
+        for (; k + 4 <= e; k += 4) {
+            for (int d = 0; d < D; ++d) g[d] = load4(gs[d] + k);
+            f(index + k, static_cast<const f32x4(&)[D]>(g));
+        }
+        if (k == e) return;
+        uint32_t j[4] = {index[k], index[k], index[k], index[k]};
+        for (uint32_t l = 1; l < 4; ++l) {  // fixed trip count: see visit_pairs4_as
+            if (k + l < e) j[l] = index[k + l];
+        }
+        // The lanes past e read the next particles' entries or the buffer's padding (compute_density()
+        // keeps 3 entries past the last), masked off.
+        const i32x4 lanes = lanes_of((1u << (e - k)) - 1u);
+        const f32x4 zero = splat4(0.0f);
+        for (int d = 0; d < D; ++d) g[d] = select4(lanes, load4(gs[d] + k), zero);
+        f(static_cast<const uint32_t*>(j), static_cast<const f32x4(&)[D]>(g));
     }
     /// Calls f(j, x_i - x_j, F_ij) for the listed fluid neighbours j of fluid particle i, i itself included
     /// (x_ii = 0, F_ii = 0) (cached factors only).
     template <class F>
     void for_each_listed_fluid_pair(size_t i, F&& f) const {
-        visit_factors(list_chunks_[i / kGrain].data(), list_f_[i / kGrain].data(), list_end_, i, fluid.x.data(), f);
+        visit_factors(list_chunks_[i / kGrain].data(), nullptr, list_end_, i, fluid.x.data(), f);
     }
     /// Calls f(b, grad_i W_ib) for the boundary neighbours b of fluid particle i (cached factors only).
     template <class F>
     void for_each_listed_boundary_gradient(size_t i, F&& f) const {
-        visit_factors(boundary_list_chunks_[i / kGrain].data(), boundary_list_f_[i / kGrain].data(), boundary_list_end_, i,
+        visit_factors(boundary_list_chunks_[i / kGrain].data(), factors_stored_ ? boundary_list_f_[i / kGrain].data() : nullptr, boundary_list_end_, i,
                       boundary.x.data(), [&](uint32_t b, const Vec<D>& xib, float fk) { f(b, xib * fk); });
     }
     /// Calls f(j, dx, F) for the listed fluid neighbours of fluid particle i four at a time (cached factors
@@ -224,12 +275,12 @@ public:
     /// index is valid: sums of gradient terms need no test.
     template <class F>
     void for_each_listed_fluid_pair4(size_t i, F&& f) const {
-        visit_pairs4(list_chunks_[i / kGrain].data(), list_f_[i / kGrain].data(), list_end_, i, fluid.x.data(), f);
+        visit_pairs4(list_chunks_[i / kGrain].data(), nullptr, list_end_, i, fluid.x.data(), f);
     }
     /// The same for the boundary neighbours of fluid particle i (indices into the boundary arrays).
     template <class F>
     void for_each_listed_boundary_pair4(size_t i, F&& f) const {
-        visit_pairs4(boundary_list_chunks_[i / kGrain].data(), boundary_list_f_[i / kGrain].data(), boundary_list_end_,
+        visit_pairs4(boundary_list_chunks_[i / kGrain].data(), factors_stored_ ? boundary_list_f_[i / kGrain].data() : nullptr, boundary_list_end_,
                      i, boundary.x.data(), f);
     }
     /// Number of listed fluid (self included) and boundary neighbours of fluid particle i (valid lists only).
@@ -283,7 +334,7 @@ private:
                        const Vec<D>* xs, F&& f) const {
         const Vec<D> xi = fluid.x[i];
         const uint32_t b = i % kGrain == 0 ? 0u : ends[i - 1], e = ends[i];
-        if (factors_stored_) {
+        if (factor) {
             for (uint32_t k = b; k < e; ++k) f(index[k], xi - xs[index[k]], factor[k]);
         } else {
             for (uint32_t k = b; k < e; ++k) {
@@ -307,7 +358,7 @@ private:
     template <class F>
     void visit_pairs4(const uint32_t* index, const float* factor, const std::vector<uint32_t>& ends, size_t i,
                       const Vec<D>* xs, F&& f) const {
-        if (factors_stored_) visit_pairs4_as<true>(index, factor, ends, i, xs, f);
+        if (factor) visit_pairs4_as<true>(index, factor, ends, i, xs, f);
         else visit_pairs4_as<false>(index, factor, ends, i, xs, f);
     }
     template <bool stored, class F>
@@ -349,6 +400,8 @@ private:
         group(j, load4(fk), (1u << (e - k)) - 1u);
     }
     void compute_artificial_viscosity_cached();
+    float listed_pairs_spline(const SoaPositions<D>& p, const uint32_t* index, uint32_t k0, uint32_t k1, const Vec<D>& xi,
+                              const float* weights, float* factor, ListBuffer<float>* grad) const;
     void build_particles();
     void sample_boundary(std::vector<Vec<D>>& kept, std::vector<Vec<D>>& solid) const;
     void build_virtual_band(std::vector<Vec<D>>& virtual_fluid, std::vector<char>& is_solid, UniformGrid<D>& vgrid) const;
@@ -363,9 +416,14 @@ private:
     std::vector<uint32_t> boundary_list_end_;
     SoaPositions<D> fluid_soa_;  // fluid.x per axis, refreshed by compute_density()
     std::vector<uint8_t> boundary_wet_;  // 1 where compute_density() found a fluid particle within H
-    std::vector<ListBuffer<float>> list_f_, boundary_list_f_;  // F = W'(r)/r per list entry (when cached)
+    std::vector<ListBuffer<float>> boundary_list_f_;  // F = W'(r)/r per boundary list entry (when kept)
+    // grad_i W_ij = (x_i - x_j) F per fluid list entry, one buffer per axis and chunk (when kept): the
+    // sweeps then load four gradients per axis instead of gathering four x_j and multiplying. The fluid
+    // pairs' F itself is not kept: the one pass that needs it (artificial viscosity, once per step) makes it
+    // from the offset as solver.cache_gradients = false does, to the same bits.
+    std::vector<ListBuffer<float>> list_g_[D];
     bool exact_factors_ = false;   // the lists come with the exact F (kept or recomputed)
-    bool factors_stored_ = false;  // ... kept in list_f_ / boundary_list_f_ (solver.cache_gradients)
+    bool factors_stored_ = false;  // ... kept in list_g_ / boundary_list_f_ (solver.cache_gradients)
     bool list_valid_ = false;
     std::vector<float> boundary_pressure_term_;  // s_b p_b / rho_b^2 of the pressure pass (m^5/(kg s^2))
     std::vector<uint32_t> order_, keys_;

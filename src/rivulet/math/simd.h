@@ -31,6 +31,9 @@ inline f32x4 load4(const float* p) {
     return v;
 }
 
+/// Stores four lanes at p (no alignment needed).
+inline void store4(float* p, f32x4 v) { std::memcpy(p, &v, sizeof v); }
+
 /// All four lanes set to s.
 inline f32x4 splat4(float s) { return f32x4{s, s, s, s}; }
 

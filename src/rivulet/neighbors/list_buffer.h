@@ -28,8 +28,21 @@ public:
             storage_.resize(want);
         }
     }
+    /// Makes room for `count` entries in all, exactly (for a first fill whose size is known roughly: the
+    /// growth of reserve_more() by 1/8 at a time would copy the buffer some 50 times on its way there).
+    void reserve_total(size_t count) {
+        if (count > storage_.size()) {
+            storage_.reserve(count);
+            storage_.resize(count);
+        }
+    }
     /// Appends v; reserve_more() must have made room.
     void append(const T& v) { storage_[size_++] = v; }
+    /// Where the next append goes, for writing a batch of entries in place (within the room reserve_more()
+    /// made); resize_to() then counts them.
+    T* tail() { return storage_.data() + size_; }
+    /// Sets the number of entries to n (at most what reserve_more() made room for).
+    void resize_to(size_t n) { size_ = n; }
     /// Number of entries.
     size_t size() const { return size_; }
     /// The entries.

@@ -52,13 +52,7 @@ public:
     /// indices and g[d] the four gradients' component d; i itself and the padding of a last group of fewer
     /// than four come with zero gradients (and valid indices).
     template <class F>
-    void for_fluid4(size_t i, F&& f) const {
-        world_->for_each_listed_fluid_pair4(i, [&](const uint32_t* j, const f32x4 (&dx)[D], f32x4 fk) {
-            f32x4 g[D];
-            for (int d = 0; d < D; ++d) g[d] = dx[d] * fk;
-            f(j, g);
-        });
-    }
+    void for_fluid4(size_t i, F&& f) const { world_->for_each_listed_fluid_gradient4(i, f); }
     /// Calls f(b, grad_i W_ib) for every boundary neighbour b.
     template <class F>
     void for_boundary(size_t i, F&& f) const { world_->for_each_listed_boundary_gradient(i, f); }
