@@ -439,16 +439,14 @@ void World<D>::compute_density(bool cache_gradient_factors) {
             const Vec<D> xi = fluid.x[i];
             float fluid_sum = 0.0f, boundary_sum = 0.0f;
             if (cache_gradient_factors) {
-                // Two phases: the distance test lists the hits (indices only), then the spline, F and the
-                // gradients are made for the listed pairs four at a time (every lane a hit: about a third
-                // of the candidate groups have one, and the per-hit extraction of lanes is gone). The
-                // sums are made pair by pair in list order, which is the candidates' order, as before.
+                // Two phases: the distance test lists the hits (indices only, list_hits: no branch per
+                // group), then the spline, F and the gradients are made for the listed pairs four at a time
+                // (every lane a hit; about half of the candidate groups have one) and the sums pair by pair
+                // in list order, which is the candidates' order, as before.
                 const uint32_t k0 = static_cast<uint32_t>(list.size());
                 grid.for_each_range(xi, [&](uint32_t rb, uint32_t re) {
-                    list.reserve_more(re - rb);
-                    scan_range4(fluid_soa_, rb, re, xi, H2, [&](uint32_t j, f32x4, unsigned hits) {
-                        for (; hits; hits &= hits - 1) list.append(j + lowest_lane(hits));
-                    });
+                    list.reserve_more(re - rb + 3);
+                    list.resize_to(list.size() + list_hits(fluid_soa_, rb, re, xi, H2, list.tail()));
                 });
                 const uint32_t k1 = static_cast<uint32_t>(list.size());
                 if (store)
@@ -456,7 +454,23 @@ void World<D>::compute_density(bool cache_gradient_factors) {
                 fluid_sum = listed_pairs_spline(fluid_soa_, list.data(), k0, k1, xi, nullptr, nullptr, store ? lg : nullptr);
                 if (store)
                     for (int a = 0; a < D; ++a) lg[a].resize_to(k1);
+                list_end_[i] = k1;
+                const uint32_t b0 = static_cast<uint32_t>(blist.size());
+                boundary.grid.for_each_range(xi, [&](uint32_t rb, uint32_t re) {
+                    blist.reserve_more(re - rb + 3);
+                    blist.resize_to(blist.size() + list_hits(boundary.soa, rb, re, xi, H2, blist.tail()));
+                });
+                const uint32_t b1 = static_cast<uint32_t>(blist.size());
+                const uint32_t* bindex = blist.data();
+                for (uint32_t k = b0; k < b1; ++k)
+                    __atomic_store_n(wet + bindex[k], uint8_t{1}, __ATOMIC_RELAXED);  // other threads store the same 1
+                if (store) blf.reserve_more(b1 - blf.size() + 3);
+                boundary_sum = listed_pairs_spline(boundary.soa, bindex, b0, b1, xi, boundary.volume.data(),
+                                                   store ? blf.tail() : nullptr, nullptr);
+                if (store) blf.resize_to(b1);
             } else {
+                // WCSPH: the table per hit. (The two phases here cost 4% more instructions for 40% fewer
+                // mispredicted branches: the same time, measured.)
                 grid.for_each_range(xi, [&](uint32_t rb, uint32_t re) {
                     list.reserve_more(re - rb);
                     scan_range(fluid_soa_, rb, re, xi, H2, [&](uint32_t j, float r2) {
@@ -464,26 +478,7 @@ void World<D>::compute_density(bool cache_gradient_factors) {
                         list.append(j);
                     });
                 });
-            }
-            list_end_[i] = static_cast<uint32_t>(list.size());
-            if (cache_gradient_factors) {
-                const uint32_t k0 = static_cast<uint32_t>(blist.size());
-                boundary.grid.for_each_range(xi, [&](uint32_t rb, uint32_t re) {
-                    blist.reserve_more(re - rb);
-                    scan_range4(boundary.soa, rb, re, xi, H2, [&](uint32_t kb, f32x4, unsigned hits) {
-                        for (; hits; hits &= hits - 1) {
-                            const uint32_t k = kb + lowest_lane(hits);
-                            blist.append(k);
-                            __atomic_store_n(wet + k, uint8_t{1}, __ATOMIC_RELAXED);  // other threads store the same 1
-                        }
-                    });
-                });
-                const uint32_t k1 = static_cast<uint32_t>(blist.size());
-                if (store) blf.reserve_more(k1 - blf.size() + 3);
-                boundary_sum = listed_pairs_spline(boundary.soa, blist.data(), k0, k1, xi, boundary.volume.data(),
-                                                   store ? blf.tail() : nullptr, nullptr);
-                if (store) blf.resize_to(k1);
-            } else {
+                list_end_[i] = static_cast<uint32_t>(list.size());
                 boundary.grid.for_each_range(xi, [&](uint32_t rb, uint32_t re) {
                     blist.reserve_more(re - rb);
                     scan_range(boundary.soa, rb, re, xi, H2, [&](uint32_t k, float r2) {

@@ -23,6 +23,8 @@ namespace rivulet {
 typedef float f32x4 __attribute__((vector_size(16)));
 /// Four int32 lanes; comparisons of f32x4 give -1 (true) or 0 per lane.
 typedef int32_t i32x4 __attribute__((vector_size(16)));
+/// Four uint32 lanes (indices).
+typedef uint32_t u32x4 __attribute__((vector_size(16)));
 
 /// Loads four consecutive floats (no alignment needed).
 inline f32x4 load4(const float* p) {

@@ -9,6 +9,7 @@
 //     });
 #pragma once
 #include <cstdint>
+#include <cstring>
 #include <vector>
 
 #include "math/simd.h"
@@ -65,6 +66,55 @@ inline void scan_range4(const SoaPositions<D>& p, uint32_t b, uint32_t e, const 
         if (e - j < 4) hits &= (1u << (e - j)) - 1u;  // the lanes past e are later particles or padding
         if (hits) f(j, r2, hits);
     }
+}
+
+/// Lane offsets of the hits of a four-lane mask, packed to the front (kPackedLanes[mask][0, popcount)), and
+/// the number of hits in the last entry's place: kHitCount[mask].
+struct PackedLanes {
+    alignas(16) uint32_t lanes[16][4];
+    uint32_t count[16];
+    constexpr PackedLanes() : lanes(), count() {
+        for (unsigned m = 0; m < 16; ++m) {
+            unsigned n = 0;
+            for (unsigned l = 0; l < 4; ++l)
+                if (m & (1u << l)) lanes[m][n++] = l;
+            count[m] = n;
+        }
+    }
+};
+inline constexpr PackedLanes kPackedLanes{};
+
+/// Writes every j in [b, e) with |xi - x_j|^2 < r2_max, in increasing order, to out[0, count) and returns
+/// count (the test of scan_range4). Without a branch per group: each group stores its hits packed to the
+/// front of four lanes (a table lookup on the lane mask) and advances the count by their number, so out
+/// must have room for e - b + 3 entries. The groups with a hit are about every other one in no pattern the
+/// branch predictor learns, and a loop over each group's hits mispredicted once more per group.
+template <int D>
+inline uint32_t list_hits(const SoaPositions<D>& p, uint32_t b, uint32_t e, const Vec<D>& xi, float r2_max, uint32_t* out) {
+    const float* xs[D];
+    f32x4 centre[D];
+    for (int a = 0; a < D; ++a) {
+        xs[a] = p.axis[a].data();
+        centre[a] = splat4(xi[a]);
+    }
+    const f32x4 limit = splat4(r2_max);
+    uint32_t count = 0;
+    for (uint32_t j = b; j < e; j += 4) {
+        f32x4 d = centre[0] - load4(xs[0] + j);
+        f32x4 r2 = d * d;
+        for (int a = 1; a < D; ++a) {
+            d = centre[a] - load4(xs[a] + j);
+            r2 += d * d;
+        }
+        unsigned hits = lane_mask(r2 < limit);
+        if (e - j < 4) hits &= (1u << (e - j)) - 1u;  // the lanes past e are later particles or padding
+        u32x4 lanes;
+        std::memcpy(&lanes, kPackedLanes.lanes[hits], sizeof lanes);
+        lanes += j;
+        std::memcpy(out + count, &lanes, sizeof lanes);
+        count += kPackedLanes.count[hits];
+    }
+    return count;
 }
 
 /// Calls f(j, r2) for every j in [b, e), in increasing order, with r2 = |xi - x_j|^2 < r2_max (scan_range4,
