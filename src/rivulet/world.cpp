@@ -491,6 +491,8 @@ void World<D>::compute_density(bool cache_gradient_factors) {
             boundary_list_end_[i] = static_cast<uint32_t>(blist.size());
             fluid.rho[i] = m * fluid_sum + rho0 * boundary_sum;
         }
+        list.reserve_more(3);  // room past the last entry for the sweeps' four-lane loads
+        blist.reserve_more(3);
         std::swap(list, list_chunks_[chunk]);
         std::swap(blist, boundary_list_chunks_[chunk]);
         if (store) {

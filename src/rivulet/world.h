@@ -245,13 +245,11 @@ public:
             f(index + k, static_cast<const f32x4(&)[D]>(g));
         }
         if (k == e) return;
-        uint32_t j[4] = {index[k], index[k], index[k], index[k]};
-        for (uint32_t l = 1; l < 4; ++l) {  // fixed trip count: see visit_pairs4_as
-            if (k + l < e) j[l] = index[k + l];
-        }
-        // The lanes past e read the next particles' entries or the buffer's padding (compute_density()
-        // keeps 3 entries past the last), masked off.
-        const i32x4 lanes = lanes_of((1u << (e - k)) - 1u);
+        // The lanes past e read the next particles' entries or the buffers' room past the end
+        // (compute_density() keeps 3 entries there), masked off without a branch: indices replaced by the
+        // first one's, gradients by 0.
+        uint32_t j[4];
+        const i32x4 lanes = tail_lanes(index + k, e - k, j);
         const f32x4 zero = splat4(0.0f);
         for (int d = 0; d < D; ++d) g[d] = select4(lanes, load4(gs[d] + k), zero);
         f(static_cast<const uint32_t*>(j), static_cast<const f32x4(&)[D]>(g));
@@ -367,7 +365,7 @@ private:
         f32x4 xi[D];
         for (int d = 0; d < D; ++d) xi[d] = splat4(fluid.x[i][d]);
         const f32x4 zero = splat4(0.0f), r_min = splat4(1e-12f * c.H);
-        auto group = [&](const uint32_t* j, f32x4 fk, unsigned lanes) {
+        auto group = [&](const uint32_t* j, f32x4 fk, i32x4 lanes) {
             f32x4 dx[D];
             gather4<D>(xs, j, dx);
             for (int d = 0; d < D; ++d) dx[d] = xi[d] - dx[d];
@@ -376,28 +374,30 @@ private:
                 for (int d = 1; d < D; ++d) r2 += dx[d] * dx[d];
                 const f32x4 r = sqrt4(r2);
                 c.kernel.value_and_factor4(r, fk);
-                fk = select4((r > r_min) & lanes_of(lanes), fk, zero);
+                fk = select4((r > r_min) & lanes, fk, zero);
             }
             f(j, dx, fk);
         };
         uint32_t k = i % kGrain == 0 ? 0u : ends[i - 1];
         const uint32_t e = ends[i];
-        for (; k + 4 <= e; k += 4) group(index + k, stored ? load4(factor + k) : zero, 0xFu);
+        const i32x4 all = i32x4{-1, -1, -1, -1};
+        for (; k + 4 <= e; k += 4) group(index + k, stored ? load4(factor + k) : zero, all);
         if (k == e) return;
-        uint32_t j[4] = {index[k], index[k], index[k], index[k]};
-        float fk[4] = {0.0f, 0.0f, 0.0f, 0.0f};
-        // A fixed trip count with a test, not `l < e - k`: GCC turns that variable-length copy into two
-        // memcpy library calls (2.5% of a DFSPH step).
-        for (uint32_t l = 1; l < 4; ++l) {
-            if (k + l < e) j[l] = index[k + l];
-        }
-        if constexpr (stored) {
-            fk[0] = factor[k];
-            for (uint32_t l = 1; l < 4; ++l) {
-                if (k + l < e) fk[l] = factor[k + l];
-            }
-        }
-        group(j, load4(fk), (1u << (e - k)) - 1u);
+        // The last group without a branch per lane (the lists keep 3 entries of room past their end):
+        // indices past e replaced by the first one's, factors by 0.
+        uint32_t j[4];
+        const i32x4 lanes = tail_lanes(index + k, e - k, j);
+        group(j, stored ? select4(lanes, load4(factor + k), zero) : zero, lanes);
+    }
+    // The lane mask of the first `count` (1 to 3) of four lanes, and in j the four indices at index with
+    // those past `count` replaced by index[0] (a valid index for the same array). Reads index[0, 4).
+    static i32x4 tail_lanes(const uint32_t* index, uint32_t count, uint32_t (&j)[4]) {
+        const i32x4 lanes = i32x4{0, 1, 2, 3} < splat4i(static_cast<int32_t>(count));
+        i32x4 idx;
+        std::memcpy(&idx, index, sizeof idx);
+        idx = (idx & lanes) | (~lanes & splat4i(static_cast<int32_t>(index[0])));
+        std::memcpy(j, &idx, sizeof j);
+        return lanes;
     }
     void compute_artificial_viscosity_cached();
     float listed_pairs_spline(const SoaPositions<D>& p, const uint32_t* index, uint32_t k0, uint32_t k1, const Vec<D>& xi,

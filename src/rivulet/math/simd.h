@@ -38,6 +38,8 @@ inline void store4(float* p, f32x4 v) { std::memcpy(p, &v, sizeof v); }
 
 /// All four lanes set to s.
 inline f32x4 splat4(float s) { return f32x4{s, s, s, s}; }
+/// All four int32 lanes set to s.
+inline i32x4 splat4i(int32_t s) { return i32x4{s, s, s, s}; }
 
 /// Bit k of the result is set where lane k of the comparison result m is true.
 inline unsigned lane_mask(i32x4 m) {
@@ -66,6 +68,32 @@ inline f32x4 gather4(const float* s, const uint32_t* j) { return f32x4{s[j[0]], 
 template <int D, class V>
 inline void gather4(const V* xs, const uint32_t* j, f32x4 (&out)[D]) {
     for (int d = 0; d < D; ++d) out[d] = f32x4{xs[j[0]][d], xs[j[1]][d], xs[j[2]][d], xs[j[3]][d]};
+}
+
+/// A vector of up to four floats padded to 16 bytes (Padded<Vec<3>>), for arrays that are gathered four
+/// entries at a time: gather4 then loads each entry as one four-lane vector and transposes (4 loads and
+/// 7 shuffles for three components instead of 12 scalar loads and 9 shuffles). 4 B more per entry in 3D.
+template <class V>
+struct alignas(16) Padded {
+    V v;
+};
+
+/// Component d of the four vectors xs[j[0]].v, ..., xs[j[3]].v in out[d], for d < D (D <= 3), the same
+/// values as the gather4 above.
+template <int D, class V>
+inline void gather4(const Padded<V>* xs, const uint32_t* j, f32x4 (&out)[D]) {
+    static_assert(D >= 1 && D <= 3 && sizeof(Padded<V>) == 16, "four floats per entry");
+    f32x4 r[4];
+    for (int k = 0; k < 4; ++k) std::memcpy(&r[k], &xs[j[k]], sizeof r[k]);  // the last lane is padding
+    const f32x4 t0 = __builtin_shufflevector(r[0], r[1], 0, 4, 1, 5);  // x0 x1 y0 y1
+    const f32x4 t1 = __builtin_shufflevector(r[2], r[3], 0, 4, 1, 5);  // x2 x3 y2 y3
+    out[0] = __builtin_shufflevector(t0, t1, 0, 1, 4, 5);
+    if constexpr (D >= 2) out[1] = __builtin_shufflevector(t0, t1, 2, 3, 6, 7);
+    if constexpr (D >= 3) {
+        const f32x4 t2 = __builtin_shufflevector(r[0], r[1], 2, 6, 3, 7);  // z0 z1 . .
+        const f32x4 t3 = __builtin_shufflevector(r[2], r[3], 2, 6, 3, 7);  // z2 z3 . .
+        out[2] = __builtin_shufflevector(t2, t3, 0, 1, 4, 5);
+    }
 }
 
 /// The comparison-style mask (-1 / 0 per lane) of the lane bits `bits` (bit k for lane k).

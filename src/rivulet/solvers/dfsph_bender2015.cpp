@@ -143,7 +143,7 @@ public:
         parallel_for(*w.jobs, n, kGrain, [&](size_t b, size_t e) {
             for (size_t i = b; i < e; ++i) {
                 w.fluid.p[i] = w.fluid.rho[i] * (kappa[i] + kappa_v[i]);
-                w.fluid.a[i] = (vs_[i] - w.fluid.v[i]) * inv_dt;
+                w.fluid.a[i] = (vs_[i].v - w.fluid.v[i]) * inv_dt;
             }
         });
         this->report_ = SolverReport{iterations, div_iterations, reached};
@@ -214,7 +214,7 @@ private:
                 });
                 const float rhoi = w.fluid.rho[i];
                 const Vec<D> wall_hydro = hydro * (-rho0 / (rhoi * rhoi));
-                vs_[i] = w.fluid.v[i] + (w.fluid.a[i] + wall_hydro) * dt;
+                vs_[i].v = w.fluid.v[i] + (w.fluid.a[i] + wall_hydro) * dt;
                 const float denom = dot(gf + gb * 2.0f, gf + gb) + sq;
                 alpha_[i] = denom > guard ? w.fluid.rho[i] / denom : 0.0f;
                 gb_[i] = gb;
@@ -223,9 +223,9 @@ private:
     }
 
     // Drho_i/Dt for velocities u (fluid and boundary neighbours).
-    float density_rate(const World<D>& w, size_t i, const std::vector<Vec<D>>& u) const {
+    float density_rate(const World<D>& w, size_t i, const std::vector<Padded<Vec<D>>>& u) const {
         const float m = w.c.mass;
-        const Vec<D> ui = u[i];
+        const Vec<D> ui = u[i].v;
         f32x4 ui4[D], s = splat4(0.0f);
         for (int d = 0; d < D; ++d) ui4[d] = splat4(ui[d]);
         neighbors_.for_fluid4(i, [&](const uint32_t* j, const f32x4 (&g)[D]) {
@@ -238,7 +238,7 @@ private:
 
     // v_i -= dt [ sum_j m (k_i/rho_i + k_j/rho_j) grad W_ij + 2 k_i/rho_i g_b ] for the increments
     // k_i / rho_i held in dk_.
-    void apply(World<D>& w, std::vector<Vec<D>>& u, float dt) {
+    void apply(World<D>& w, std::vector<Padded<Vec<D>>>& u, float dt) {
         const float m = w.c.mass;
         parallel_for(*w.jobs, w.fluid.size(), kGrain, [&](size_t b, size_t e) {
             for (size_t i = b; i < e; ++i) {
@@ -251,7 +251,7 @@ private:
                 });
                 Vec<D> dv = gb_[i] * (2.0f * ki);
                 for (int d = 0; d < D; ++d) dv[d] += m * sum4(acc[d]);
-                u[i] -= dv * dt;
+                u[i].v -= dv * dt;
             }
         });
     }
@@ -270,7 +270,7 @@ private:
     // kappa starts from `warm` times its value of the last step (warm start), and
     // is never negative.
     template <class Source>
-    int solve(World<D>& w, std::vector<Vec<D>>& u, std::vector<float>& kappa, float warm, float dt, float to_kappa_scale,
+    int solve(World<D>& w, std::vector<Padded<Vec<D>>>& u, std::vector<float>& kappa, float warm, float dt, float to_kappa_scale,
               double tolerance, int min_iterations, int max_iterations, Source&& source, double& error) {
         const size_t n = w.fluid.size();
         // Warm start: kappa_i <- warm * (last step's kappa_i, >= 0).
@@ -326,7 +326,7 @@ private:
 
     int divergence_solve(World<D>& w, float dt) {
         const float rho0 = w.c.rest_density;
-        const std::vector<Vec<D>>& v = vs_;
+        const std::vector<Padded<Vec<D>>>& v = vs_;
         double error = 0.0;
         // Particles with a deficient neighbourhood (free surface) get no divergence pressure.
         // kappa^v is the steady pressure (dt-independent) plus the removal of the divergence left in v*,
@@ -367,7 +367,7 @@ private:
     std::vector<float> alpha_;          // DFSPH factor (m^5/kg in 3D)
     std::vector<Vec<D>> gb_;            // sum_b rho0 V_b grad W_ib
     std::vector<float> dk_;             // kappa increment / rho_i of the current iteration (m^5/(kg s^2))
-    std::vector<Vec<D>> vs_;            // predicted velocity v*
+    std::vector<Padded<Vec<D>>> vs_;    // predicted velocity v* (padded: gathered four at a time)
     std::vector<double> partial_;       // per-chunk error sums
     std::vector<double> partial_res_;   // per-chunk residual sums
     uint32_t min_neighbors_ = 0;
