@@ -353,10 +353,10 @@ float World<D>::listed_pairs_spline(const SoaPositions<D>& p, const uint32_t* in
     }
     float sum = 0.0f;
     for (uint32_t k = k0; k < k1; k += 4) {
-        uint32_t j[4] = {index[k], index[k], index[k], index[k]};  // lanes past k1: a valid index
-        for (uint32_t l = 1; l < 4; ++l) {
-            if (k + l < k1) j[l] = index[k + l];
-        }
+        // Lanes past k1 (the list keeps 3 entries of room): a valid index, and W = 0 below, so that the
+        // four-lane sum adds +0, which leaves it unchanged (no branch per lane or per tail length).
+        uint32_t j[4];
+        const i32x4 lanes = tail_lanes(index + k, std::min(k1 - k, 4u), j);
         f32x4 d[D];
         for (int a = 0; a < D; ++a) d[a] = centre[a] - gather4(p.axis[a].data(), j);
         f32x4 r2 = d[0] * d[0];
@@ -365,8 +365,8 @@ float World<D>::listed_pairs_spline(const SoaPositions<D>& p, const uint32_t* in
         f32x4 f;
         f32x4 w = c.kernel.value_and_factor4(r, f);
         if (weights) w *= gather4(weights, j);
-        const uint32_t lanes = std::min(k1 - k, 4u);
-        for (uint32_t l = 0; l < lanes; ++l) sum += w[l];
+        w = select4(lanes, w, zero);
+        for (int l = 0; l < 4; ++l) sum += w[l];  // pair by pair in list order
         if (factor) store4(factor + (k - k0), f);  // boundary pairs: r > 0, walls are apart from fluid
         if (grad) {
             f = select4(r > r_min, f, zero);  // the particle itself: no gradient

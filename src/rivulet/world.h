@@ -389,7 +389,7 @@ private:
         const i32x4 lanes = tail_lanes(index + k, e - k, j);
         group(j, stored ? select4(lanes, load4(factor + k), zero) : zero, lanes);
     }
-    // The lane mask of the first `count` (1 to 3) of four lanes, and in j the four indices at index with
+    // The lane mask of the first `count` (1 to 4) of four lanes, and in j the four indices at index with
     // those past `count` replaced by index[0] (a valid index for the same array). Reads index[0, 4).
     static i32x4 tail_lanes(const uint32_t* index, uint32_t count, uint32_t (&j)[4]) {
         const i32x4 lanes = i32x4{0, 1, 2, 3} < splat4i(static_cast<int32_t>(count));
