@@ -107,9 +107,11 @@ public:
     void sort_particles();
     /// rho_i = sum_j m_j W_ij + sum_b rho0 V_b W_ib (self included), for fluid particles. Lists every
     /// particle's fluid and boundary neighbours for the later passes of the step; with
-    /// `cache_gradient_factors`, also F = W'(r) / r per listed pair, so that those passes get
-    /// grad_i W_ij = (x_i - x_j) F without a square root or a spline evaluation (4 B per pair; the iterative
-    /// solvers, which sweep the lists 10 to 50 times per step, ask for it).
+    /// `cache_gradient_factors`, also the kernel gradients, so that those passes get
+    /// grad_i W_ij = (x_i - x_j) F (F = W'(r) / r) without a square root or a spline evaluation: kept per
+    /// fluid pair as three floats (one array per axis, 12 B per pair) and per boundary pair as F (4 B), with
+    /// solver.cache_gradients (the default), else recomputed exactly at each visit. The iterative solvers,
+    /// which sweep the lists 10 to 50 times per step, ask for it.
     void compute_density(bool cache_gradient_factors = false);
     /// Boundary particle densities rho_b = rho0 sum_b' V_b' W_bb' + sum_j m_j W_bj (for WCSPH's walls);
     /// fastest right after compute_density().

@@ -21,12 +21,13 @@
 namespace rivulet {
 
 /// Fluid and boundary neighbours of every fluid particle with their kernel
-/// gradients, for the sweeps of the iterative solvers: a view over the index lists and gradient factors
-/// F = W'(r) / r that World::compute_density(true) builds, so grad_i W_ij = (x_i - x_j) F is one multiply per
-/// visit. Measured on the 3D dam break (DFSPH, 6,750 particles, docs/benchmarks.md): caching the whole
-/// gradient with its index (16 B per pair, ~5 MB) made the build memory-bound and every sweep stream that
-/// cache; recomputing the gradient (square root and spline per visit) made one thread 1.6x slower; the
-/// world's 4 B index plus 4 B of F beats both (the positions read are in cache: particles are in cell order).
+/// gradients, for the sweeps of the iterative solvers: a view over the index lists and the gradients that
+/// World::compute_density(true) builds (fluid pairs: grad_i W_ij per axis, 4 B of index + 12 B per pair, so
+/// a four-lane sweep loads them instead of gathering x_j and multiplying by F = W'(r)/r; boundary pairs:
+/// F). Measured on the 3D dam break (DFSPH, 6,750 particles, docs/benchmarks.md): 16 B records of index and
+/// gradient, appended one by one, made the build memory-bound; recomputing the gradient (square root and
+/// spline per visit) made one thread 1.6x slower; index + F (8 B) then per-axis gradients written four
+/// pairs at a time in a second phase of the build (session 5: -21% instructions per DFSPH step).
 template <int D>
 class NeighborList {
 public:
