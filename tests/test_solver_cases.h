@@ -514,3 +514,59 @@ inline void deep_tank_case(const std::string& solver) {
 }
 
 }  // namespace rivulet_solver_cases
+
+namespace rivulet_solver_cases {
+
+/// A compressed start: scenes/pressure_wave_2d.json (5 mm; a 0.25 m x 0.2 m block packed at 0.95 of the
+/// spacing, 11% above rest density, beside 0.1 m of water at rest spacing; artificial viscosity alpha = 0.05)
+/// with the solver named, to t = 0.3 s: the block expands and drives a wave into the shallow water. It must
+/// not blow up, leak (expect_no_leak), bring the mean compression back to within twice the
+/// tolerance once the start is relaxed (t >= 0.1 s) and stay below 3.5 x the free-fall speed of the block's
+/// height, sqrt(2 g 0.2 m) (the dam breaks' explosion bound). Measured to 2 s (`rivulet run pressure_wave_2d
+/// --set solver.name=...`): largest speeds PCISPH 2.14, IISPH 1.96, DFSPH 3.39 m/s. A projection solver that
+/// removes the whole 11% in one step blows up in step 1 (IISPH before its steady pressure was solved apart).
+inline void compressed_start_case(const std::string& solver) {
+    rivulet::SimulationDef def;
+    def.description = "compressed start (pressure_wave_2d), solver validation";
+    def.dimension = 2;
+    def.particle_spacing = 0.005;
+    def.gravity = {0.0, -kGravity, 0.0};
+    def.domain.min = {0.0, 0.0, 0.0};
+    def.domain.max = {1.0, 0.4, 0.0};
+    rivulet::FluidBlockDef block, shallow;
+    block.min = {0.0, 0.0, 0.0};
+    block.max = {0.25, 0.2, 0.0};
+    block.spacing_scale = 0.95;
+    shallow.min = {0.25, 0.0, 0.0};
+    shallow.max = {1.0, 0.1, 0.0};
+    def.fluid_blocks = {block, shallow};
+    def.fluid.viscosity.model = "artificial";
+    def.fluid.viscosity.alpha = 0.05;
+    def.solver.name = solver;
+    rivulet::ThreadPoolJobSystem pool(2);
+    rivulet::Simulation sim(def, &pool);
+    double start_max = 0.0, start_avg = 0.0, vmax = 0.0, relaxed_avg = 0.0;
+    {
+        const rivulet::Stats st = sim.stats();
+        start_max = st.density_error_max;
+        start_avg = st.density_error_avg;
+    }
+    double penetration = 0.0;
+    const std::string err = run_until(sim, 0.3, 1, [&](const rivulet::Simulation& s) {
+        const rivulet::Stats st = s.stats();
+        vmax = std::max(vmax, st.max_speed);
+        if (s.time() >= 0.1) relaxed_avg = std::max(relaxed_avg, st.density_error_avg);
+        penetration = std::max(penetration, wall_penetration(s));
+    });
+    std::printf("[%s compressed start] %zu particles, start compression %.2f%% largest, %.2f%% mean; %llu steps to "
+                "t = %.3f s; largest speed %.2f m/s; largest mean compression after 0.1 s %.3f%%; deepest wall penetration %.2f spacings\n",
+                solver.c_str(), sim.fluid_count(), 100.0 * start_max, 100.0 * start_avg,
+                static_cast<unsigned long long>(sim.step_count()), sim.time(), vmax, 100.0 * relaxed_avg, penetration / def.particle_spacing);
+    ASSERT_EQ(err, "") << "the compressed start blew up";
+    ASSERT_GT(start_max, 0.1);  // the case really starts compressed
+    expect_no_leak(penetration, def.particle_spacing, "compressed start");
+    EXPECT_LE(relaxed_avg, 2.0 * def.solver.max_density_error);
+    EXPECT_LE(vmax, 3.5 * std::sqrt(2.0 * kGravity * 0.2));
+}
+
+}  // namespace rivulet_solver_cases

@@ -7,31 +7,48 @@ namespace {
 
 using namespace rivulet_solver_cases;
 
+// Measured (Release, 2 threads): 12.2 correction + 1.0 steady iterations per settled step (at most 17), 76.7
+// (at most 79) before the steady pressure was solved apart (iisph_ihmsen2014.cpp); 0 steps at the limit.
 TEST(SolverIisph, HydrostaticTankDensityAtRest) { hydrostatic_case("iisph"); }
 // Layer pressure averaged over the settled window 0.6-1 s against the weight of the liquid above, at support
 // ratio 2.5 (the core hydrostatic validation's; see hydrostatic_case). Measured (Release, 2 threads): worst
-// layer 1.40% of rho g H (2% asked), 0 of 201 steps at solver.max_iterations, mean density error 0.0996%.
-// At ratio 2 it is 2.9%: the walls' extrapolated pressures (Band et al. 2018, Adami et al. 2012 form,
-// boundaries/pressure_boundary_band2018.h) hold the floor layer at +2.2%, but a weaker layer checkerboard
-// is left above it (+2.6 / +0.9 / +2.9 / +0.2 / +2.8% in layers 1-5) on a smooth bias of about +1% of
-// rho g H per 0.1 m of depth (docs/solvers.md, Known gaps).
+// layer 1.52% of rho g H (2% asked; 1.40% before the split), 0 of 201 steps at solver.max_iterations, mean
+// density error 0.0317% (0.0996% before).
+// At ratio 2 it was 2.9% (before the split): the walls' extrapolated pressures (Band et al. 2018, Adami et al.
+// 2012 form, boundaries/pressure_boundary_band2018.h) hold the floor layer at +2.2%, but a weaker layer
+// checkerboard is left above it (+2.6 / +0.9 / +2.9 / +0.2 / +2.8% in layers 1-5) on a smooth bias of about
+// +1% of rho g H per 0.1 m of depth (docs/solvers.md, Known gaps).
 TEST(SolverIisph, HydrostaticTankPressureProfile) { hydrostatic_case("iisph", 0.001, true); }
+// Front 5.8% worst (6.7% before the split), 3.4 correction + 4.8 steady iterations per step (5.1 before).
 TEST(SolverIisph, DamBreak2DMatchesMartinMoyce1952) { dam_break_2d_case("iisph"); }
 TEST(SolverIisph, DamBreak3DNoLeakNoExplosion) { dam_break_3d_case("iisph"); }
 TEST(SolverIisph, ClosedTankNeverGainsEnergy) { energy_case("iisph"); }
+// 1, 3, 9 iterations: 0.1094%, 0.1079%, 0.1050%; the tolerance in 23 (before the split 0.1095% ... in 20).
 TEST(SolverIisph, MoreIterationsLowerTheDensityError) { convergence_case("iisph"); }
-// With the extrapolated wall pressures the largest single-particle compression is 9.3% (limit 10%; it was
-// 17.0% with mirrored wall pressure), no particle enters the obstacle or the walls (measured, Release,
-// 2 threads).
+// No particle enters the obstacle or the walls; largest single-particle compression 7.34% (limit 10%; 6.77%
+// before the steady pressure was solved apart, 9.3% earlier, 17.0% with mirrored wall pressure). The case is
+// chaotic for IISPH: with the source terms perturbed by up to +-3e-6 relative (nine runs) 4.61-12.71% now
+// (one run above 10%), 6.05-19.43% before the split (five runs at 10% or more); iisph_ihmsen2014.cpp.
 TEST(SolverIisph, NoLeakageNoExplosion2DWithObstacle) { obstacle_2d_case("iisph"); }
 
 // Frames landing on output times (short_steps_case, test_solver_cases.h): blew up at t = 0.16 s (density
 // error 1.03) before steps shortened to land on an output time corrected only dt / dt_free of the present
-// error. The isolated 1 us step against a control run (tiny_step_case) is not enabled for IISPH: before, the
-// 1 us step sent a particle through the wall; now the 20 steps after it reach 1.5 to 2.04 times the control's
-// largest speed (0.039-0.045 against 0.021-0.029 m/s) under 1e-6 relative perturbations of the source term,
-// so the case's 2x sits inside IISPH's scatter (PCISPH 0.75-1.15x, DFSPH 1.55x).
+// error.
 TEST(SolverIisph, ShortStepsAtOutputTimesDoNotBlowUp) { short_steps_case("iisph"); }
+// The isolated 1 us step against a control run (tiny_step_case). Before the steady pressure was solved apart
+// (warm start: half the last single pressure) the 20 steps after it reached 1.5 to 2.04 times the control's
+// largest speed under 1e-6 relative perturbations of the source term, straddling the case's 2x, and the case
+// was not run; with the split 0.0142 against 0.0087 m/s (1.63x; the bound is 2 x max(control, 0.01 m/s)),
+// 0.98x to 1.32x with the sources perturbed by +-1e-6 to 3e-6 relative.
+TEST(SolverIisph, TinyStepThenFullStepKeepsATankAtRest) { tiny_step_case("iisph"); }
+
+// The shipped hydrostatic_2d (deep_tank_case). Measured: largest speed 0.0141 m/s over 1.5-2 s (limit 0.28),
+// 2.2 correction + 1.8 steady iterations per step (`rivulet run hydrostatic_2d --set solver.name=iisph`:
+// 5 s); 0.0024 m/s at 60.9 iterations per step (32 s) before the split, when it was not run here.
+TEST(SolverIisph, DeepTankAtRestStaysAtRest) { deep_tank_case("iisph"); }
+// pressure_wave_2d's compressed start (compressed_start_case). Blew up in step 1 before the split (density
+// error 0.343); now its largest speed to 0.3 s is printed by the case (to 2 s: 1.96 m/s).
+TEST(SolverIisph, CompressedStartDoesNotBlowUp) { compressed_start_case("iisph"); }
 
 TEST(SolverIisph, RecomputedGradientFactorsGiveTheSameRun) { recomputed_gradients_case("iisph"); }
 

@@ -9,21 +9,22 @@
 // a_i -= psi_b (p_i + p_b) / rho_i^2 grad W_ib, used consistently in the solve and in the force. (Before,
 // mirrored: p_b = p_i, gamma = 2 below; the floor layer then carried twice one layer's pressure step.)
 //
-// Per step (dt chosen first from the CFL condition on particle speed, dt <= cfl h / v_max; see allowed_dt):
+// The pressure is split into a steady part kept from step to step and a density correction, after the
+// divergence-free / constant-density split of J. Bender and D. Koschier (2017), "Divergence-free SPH for
+// incompressible and viscous fluids", IEEE TVCG 23(3), 1193-1206, as pcisph_solenthaler2009.cpp arranges it;
+// both parts are solved by the paper's relaxed Jacobi on the same a_ii / d_ii / d_ij operator.
+//
+// Per step (dt chosen first from the CFL condition on particle speed, dt <= cfl h / v_max; see allowed_dt;
+// dt_free: the step the CFL and common limits allow, dt < dt_free only for a step shortened to land on an
+// output time, below):
 //   rho_i      = sum_j m W_ij + sum_b psi_b W_ib
 //   v_i^adv    = v_i + dt a_i^np                                            (gravity + viscosity)
 //   d_ii       = -dt^2 (sum_j m / rho_i^2 grad W_ij + gamma sum_b psi_b / rho_i^2 grad W_ib)   (paper eq. 9,
 //                gamma = 1: the particle's own share of the boundary pair force)
-//   rho_i^adv  = rho0 + (dt / dt_free) (rho_i - rho0)
-//                + dt (sum_j m (v_i^adv - v_j^adv) . grad W_ij + sum_b psi_b v_i^adv . grad W_ib)
-//                (dt_free: the step the CFL and common limits allow; dt < dt_free only for a step shortened
-//                to land on an output time, below; a full step has rho_i + dt (...), as the paper)
+//   dt Drho_i  = dt (sum_j m (v_i^adv - v_j^adv) . grad W_ij + sum_b psi_b v_i^adv . grad W_ib)
 //   a_ii       = sum_j m (d_ii - d_ji) . grad W_ij + sum_b psi_b d_ii . grad W_ib,
 //                d_ji = -dt^2 m / rho_i^2 grad W_ji = dt^2 m / rho_i^2 grad W_ij             (eq. 12)
-//   p_i^0      = p_i(previous step) / 2                                     (warm start, kept in cell order
-//                                                                            with World::add_attribute;
-//                times min(1, dt_last / dt) after a step shortened to land on an output time, below)
-//   relaxed Jacobi, omega = 0.5 (eq. 13), iteration l:
+//   solve(rho^adv, floor, tolerance): relaxed Jacobi, omega = 0.5 (eq. 13), iteration l:
 //     p_b^l    = max(0, (sum_f p_f^l W_bf + rho0 g . sum_f (x_b - x_f) W_bf) / sum_f W_bf)
 //     S_i      = sum_j d_ij p_j^l + sum_b e_ib p_b^l = -dt^2 (sum_j m p_j^l / rho_j^2 grad W_ij
 //                + sum_b psi_b p_b^l / rho_i^2 grad W_ib)           (p_b^l frozen within the sweep: a_ii
@@ -31,30 +32,71 @@
 //                a floor particle's a_ii by 0.2% only)
 //     o_i      = sum_j m (S_i - d_jj p_j^l - (S_j - d_ji p_i^l)) . grad W_ij + sum_b psi_b S_i . grad W_ib
 //     rho_i^l  = rho_i^adv + a_ii p_i^l + o_i                               (density the pressures give)
-//     p_i^l+1  = max(0, (1 - omega) p_i^l + omega (rho0 - rho_i^adv - o_i) / a_ii)
-//   until the mean residual of the complementarity problem (|rho_i^l / rho0 - 1| where p_i^l > 0,
-//   max(0, rho_i^l / rho0 - 1) where p_i^l = 0) is <= solver.max_density_error and l >= solver.min_iterations,
-//   or l = solver.max_iterations. The reported error is the mean compression max(0, rho_i^l / rho0 - 1).
-//   (A criterion on compression alone accepts a warm-started pressure that is too high: the fluid it
-//   over-expands shows no compression, and the excess pressure launched particles in our measurements.)
+//     p_i^l+1  = max(floor_i, (1 - omega) p_i^l + omega (rho0 - rho_i^adv - o_i) / a_ii)
+//   until the mean residual of the complementarity problem (|rho_i^l / rho0 - 1| where p_i^l > floor_i,
+//   max(0, rho_i^l / rho0 - 1) where p_i^l = floor_i) is <= the tolerance and l >= the fewest iterations, or
+//   l = solver.max_iterations. (A criterion on compression alone accepts a warm-started pressure that is too
+//   high: the fluid it over-expands shows no compression, and the excess pressure launched particles in our
+//   measurements.)
+//   1. steady pressure p_s: solve(rho0 + dt Drho_i, floor 0, 0.1 x solver.max_density_error), at least one
+//      iteration, from p_s of the last step in full times min(1, dt_last / dt) (kept in cell order with
+//      World::add_attribute); free-surface particles (fewer neighbours, fluid + boundary, than 3/4 of a full
+//      rest lattice's: DFSPH's and PCISPH's test) are held at p_s = 0;
+//   2. correction p = p_s + p_c, p_c >= 0 from zero: solve(rho0 + (dt / dt_free) (start_density(rho_i) - rho0)
+//      + dt Drho_i, floor p_s, solver.max_density_error), at least solver.min_iterations. The iteration is
+//      linear in p, so iterating on p with the floor p_s is the Jacobi iteration on p_c with the source
+//      rho0 - rho^adv - A p_s. start_density() (pressure_solver.h) caps the present compression corrected in
+//      one step at 1% of rho0, as DFSPH and PCISPH. The reported error is the mean compression
+//      max(0, rho_i^l / rho0 - 1) of the correction, its iterations `iterations`, the steady solve's
+//      `divergence_iterations`.
 //   a_i = a_i^np + a_i^p with dt^2 a_i^p = d_ii p_i + S_i (p_b from the final p), then v += dt a,
 //   x += dt v (symplectic Euler).
 //
+// The split (measured, Release, 2 threads, against 9d986cd's single pressure p^0 = p(last step) / 2 of
+// the paper's section 3.4 with the whole present error corrected in each step):
+//  - pressure_wave_2d (a block 11% compressed at the start) blew up in step 1 (100 iterations, mean residual
+//    2.4%, edge particles at ~1200 m/s^2): the paper removes the whole compression in one step, at the
+//    velocity of its displacement over dt. Now it runs its 2 s (1253 steps, 11.3 correction + 8.4 steady
+//    iterations per step, largest speed 1.96 m/s; PCISPH 1304 steps, 10.4 + 10.7, 2.14 m/s). The cap alone
+//    on the single pressure (a previous attempt) let it run at 33.6 iterations per step but raised the
+//    box-obstacle case's largest compression to 17-21%.
+//  - The 40 x 40 hydrostatic tank of the tests (5 mm, support ratio 2, settled window 0.6-1 s, 201 steps):
+//    76.7 -> 12.2 correction + 1.0 steady iterations per step (at most 79 -> 17), mean density error 0.0998%
+//    either way. Half the last pressure as the warm start loses half the hydrostatic pressure every step,
+//    a smooth deficit that Jacobi rebuilds slowest; the steady pressure balances gravity whatever dt and is
+//    kept in full. The shipped hydrostatic_2d (4 mm, ratio 2.5, to 2 s): 60.9 -> 2.2 + 1.8 per step, 32 s ->
+//    5 s; largest speed over 1.5-2 s 0.002 -> 0.024 m/s (sqrt(2 g dx) = 0.28).
+//  - The steady tolerance, as PCISPH's: 0.05 x 6.0 + 1.0 per step in the tank, 3.3 + 11.2 in the 2D dam
+//    break a/40; 0.1 x 12.2 + 1.0 and 3.4 + 4.8; 0.2 x 27.3 + 1.0 and 3.7 + 2.2; 0.3 x 26.2 + 1.0 and
+//    4.6 + 1.6 (the dam break one step at the limit); 1 x 86.8 + 1.0 (one step at the limit) and
+//    5.7 + 1.0 (6 at the limit).
+//  - Cost in flows: 2D dam break a/40 (3200 particles, to 1 s) 3.4 + 4.8 against 5.1 iterations per step
+//    (8.6 s against 6.1 s), 3D dam break a/10 (2000 particles, 0.6 s) 2.3 + 6.6 against 3.0 (2.8 s against
+//    1.6 s), the comparison's 40k 2D dam break (0.1 s, dt_max 0.5 ms) 31.8 + 10.4 against 20.8 (15.7 s
+//    either way, a loaded machine). The 1% cap lets a particle hit by the surge stay compressed for a few
+//    steps: largest single compression (every step) 11.8% -> 17.4% (2D), 6.1% -> 13.8% (3D), not judged.
+//  - Box-obstacle dam break (obstacle_2d_case, largest single compression judged every 5th step < 10%):
+//    6.77% -> 7.34%; under relative perturbations of the source terms by 0, +-1e-6, +1.5e-6, +-2e-6,
+//    +2.5e-6, +-3e-6 (nine runs each; now both solves' sources) 6.05-19.43% before (5 of 9 at 10% or more) and 4.61-12.71% now (1 of
+//    9, at +3e-6), every step 10.7-19.4% before and 6.9-13.3% now; at most 71 iterations in a step before,
+//    20 + steady now.
+//
 // Steps shortened to land on an output time (`rivulet run --every`, Simulation::advance_to, the web page's
-// frames) correct only dt / dt_free of the present density error, and the next step's warm start is scaled
-// by min(1, dt_last / dt), as DFSPH and PCISPH do. The paper's step removes the whole present error in any
-// dt, with a pressure ~ 1/dt^2 and a velocity of the error's displacement over dt; half of that pressure,
+// frames) correct only dt / dt_free of the present density error, and the next step's steady warm start is
+// scaled by min(1, dt_last / dt), as DFSPH and PCISPH do. The paper's step removes the whole present error in
+// any dt, with a pressure ~ 1/dt^2 and a velocity of the error's displacement over dt; that pressure,
 // warm-starting the next, full-length step, is then applied over a step up to hundreds of times longer.
-// Measured (Release, 2 threads): the comparison's 2D dam break (39,903 particles, spacing 1.03 mm,
-// dt_max 0.5 ms, frames every 5 ms, scripts/compare-solvers.sh) blew up at t = 0.0301 s (step 62): step 61,
-// 2.9 us long, landed on t = 0.03 s, raised the largest speed from 0.78 to 3.06 m/s, and the next step ran
-// 100 iterations to a largest compression of 69%; now it runs its 0.1 s (290 steps, 20.8 iterations per
-// step, mean density error 0.096%). The shipped dam_break_2d at dt_max 1 ms blew up at t = 0.1003 s after a
-// 7.1 us step onto t = 0.1 s (pressures up to 10 MPa in that step), and now runs. A 1 us step in the settled
-// tank sent a particle through the wall; now the 20 steps after it reach 1.5 to 2.04 times the largest
-// speed of a control run without it (tests/test_solver_iisph.cpp). Full steps are unchanged to the bit.
+// Measured (Release, 2 threads; single pressure): the comparison's 2D dam break (39,903 particles, spacing
+// 1.03 mm, dt_max 0.5 ms, frames every 5 ms, scripts/compare-solvers.sh) blew up at t = 0.0301 s (step 62):
+// step 61, 2.9 us long, landed on t = 0.03 s, raised the largest speed from 0.78 to 3.06 m/s, and the next
+// step ran 100 iterations to a largest compression of 69%; with the scaling it ran its 0.1 s (290 steps,
+// 20.8 iterations per step). The shipped dam_break_2d at dt_max 1 ms blew up at t = 0.1003 s after a 7.1 us
+// step onto t = 0.1 s (pressures up to 10 MPa in that step). A 1 us step in the settled tank sent a particle
+// through the wall; with the scaling the 20 steps after it reached 1.5 to 2.04 times the largest speed of a
+// control run without it, with the split 0.98 to 1.63 times (tests/test_solver_iisph.cpp).
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <memory>
 #include <vector>
 
@@ -67,13 +109,32 @@ namespace rivulet {
 namespace {
 
 constexpr float kOmega = 0.5f;      // Jacobi relaxation (Ihmsen et al. 2014, section 3.3)
-constexpr float kWarmStart = 0.5f;  // p^0 = kWarmStart * p(previous step) (ibid., section 3.4)
 constexpr float kGamma = 1.0f;      // own-pressure share of the boundary pair force (the boundary's p_b is separate)
+// A particle with fewer neighbours (fluid + boundary) than this share of a full rest lattice's sits at a free
+// surface and gets no steady pressure (DFSPH's and PCISPH's test).
+constexpr double kSurfaceNeighbors = 0.75;
+// The steady solve stops at this share of solver.max_density_error (as PCISPH; see the header comment).
+constexpr double kSteadyTolerance = 0.1;
 
 template <int D>
 class Iisph final : public PressureSolver<D> {
 public:
-    explicit Iisph(World<D>& w) : previous_pressure_(w.add_attribute(0.0f)) {}
+    explicit Iisph(World<D>& w) : steady_(w.add_attribute(0.0f)) {
+        // Neighbours (self excluded) of a particle in a full rest lattice at the scene spacing, for the
+        // free-surface test of the steady solve (as PCISPH and DFSPH).
+        const int reach = static_cast<int>(std::ceil(w.c.H / w.c.spacing)) + 1;
+        int full = 0;
+        for (int k = (D == 3 ? -reach : 0); k <= (D == 3 ? reach : 0); ++k)
+            for (int j = -reach; j <= reach; ++j)
+                for (int i = -reach; i <= reach; ++i) {
+                    const int idx[3] = {i, j, k};
+                    Vec<D> xij;
+                    for (int a = 0; a < D; ++a) xij[a] = static_cast<float>(idx[a]) * w.c.spacing;
+                    const float r = length(xij);
+                    if (r > 0.0f && r < w.c.H) ++full;
+                }
+        min_neighbors_ = static_cast<uint32_t>(std::ceil(kSurfaceNeighbors * full));
+    }
 
     StepResult step(World<D>& w, double dt_cap) override {
         double dt = 0.0;
@@ -88,22 +149,23 @@ public:
         v_adv_.resize(n);
         S_.resize(n);
         a_ii_.resize(n);
+        drift_.resize(n);
         b_.resize(n);
         p_next_.resize(n);
+        surface_.resize(n);
         err_sum_.resize(chunks);
         residual_sum_.resize(chunks);
 
         const float fdt = static_cast<float>(dt), dt2 = fdt * fdt;
-        const float m = w.c.mass, rho0 = w.c.rest_density, inv_rho0 = 1.0f / rho0;
+        const float m = w.c.mass, rho0 = w.c.rest_density;
         const std::vector<Vec<D>>& v = w.fluid.v;
         std::vector<Vec<D>>& a = w.fluid.a;
         const std::vector<float>& rho = w.fluid.rho;
         const std::vector<float>& volume = w.boundary.volume;
-        std::vector<float>& warm = w.attribute(previous_pressure_);
+        std::vector<float>& steady = w.attribute(steady_);
         std::vector<float>& p = w.fluid.p;
-        // After a step shortened to land on an output time, the warm start is scaled by dt_last / dt (see
-        // the header comment).
-        const float warm_scale = kWarmStart * (last_short_ ? std::min(1.0f, last_dt_ / fdt) : 1.0f);
+        // Warm start of the steady pressure: in full, times min(1, dt_last / dt) (see the header comment).
+        const float warm_scale = last_dt_ > 0.0f ? std::min(1.0f, last_dt_ / fdt) : 1.0f;
         // Share of the present density error rho_i - rho0 this step corrects: dt / dt_free (a step shortened
         // to land on an output time corrects only its share; see the header comment).
         const float fraction = static_cast<float>(std::min(1.0, dt / dt_free));
@@ -119,7 +181,8 @@ public:
                 v_adv_[i] = v[i] + a[i] * fdt;
             }
         });
-        // Advected density, diagonal a_ii, warm start.
+        // Predicted density change dt Drho_i of the advected velocities, diagonal a_ii, free-surface flags, the
+        // steady pressure's warm start.
         parallel_for(*w.jobs, n, kGrain, [&](size_t b, size_t e) {
             for (size_t i = b; i < e; ++i) {
                 const Vec<D> vi = v_adv_[i], dii = d_ii_[i];
@@ -132,20 +195,78 @@ public:
                 // Static boundary: sum_b psi_b x . grad W_ib = rho0 x . sum_b V_b grad W_ib.
                 div += rho0 * dot(vi, boundary_grad_[i]);
                 aii += rho0 * dot(dii, boundary_grad_[i]);
-                // rho0 - rho_adv with rho_adv = rho0 + fraction (rho_i - rho0) + dt div (rho_i itself for a
-                // full step, so that full steps compute what they did before, to the bit)
-                const float rho_start = fraction < 1.0f ? rho0 + fraction * (rho[i] - rho0) : rho[i];
-                b_[i] = rho0 - (rho_start + fdt * div);
+                drift_[i] = fdt * div;
                 a_ii_[i] = aii;
-                p[i] = warm_scale * warm[i];
+                surface_[i] = neighbors_.count(i) < min_neighbors_ ? 1 : 0;
+                // 1. steady pressure: rho_adv = rho0 + dt Drho (the predicted change only), free surface held at 0.
+                b_[i] = -drift_[i];
+                p[i] = surface_[i] ? 0.0f : warm_scale * steady[i];
             }
         });
 
         boundary_pressure_.build(w);
         const SolverDef& s = w.def.solver;
-        int iterations = 0;
+        double unused = 0.0;
+        const int steady_iterations =
+            solve(w, fdt, nullptr, kSteadyTolerance * s.max_density_error, 1, std::max(1, s.max_iterations), unused);
+        // 2. density correction on top of it: rho_adv = rho0 + (dt / dt_free) (start_density(rho_i) - rho0) + dt Drho,
+        //    p = p_s + p_c with p_c >= 0 from zero (the Jacobi iteration is linear in p, so it runs on the sum).
+        parallel_for(*w.jobs, n, kGrain, [&](size_t b, size_t e) {
+            for (size_t i = b; i < e; ++i) {
+                steady[i] = p[i];
+                b_[i] = -(fraction * (start_density(rho[i], rho0) - rho0) + drift_[i]);
+            }
+        });
         double reached = 0.0;
-        while (iterations < s.max_iterations) {
+        const int min_iterations = std::max(0, s.min_iterations);
+        const int iterations =
+            solve(w, fdt, &steady, s.max_density_error, min_iterations, std::max(min_iterations, s.max_iterations), reached);
+
+        // Pressure accelerations (from the cached gradients).
+        boundary_pressure_.update(p);
+        parallel_for(*w.jobs, n, kGrain, [&](size_t b, size_t e) {
+            for (size_t i = b; i < e; ++i) {
+                const float inv_rho2 = 1.0f / (rho[i] * rho[i]);
+                const float pi_term = p[i] * inv_rho2;
+                Vec<D> ai{};
+                neighbors_.for_fluid(i, [&](uint32_t j, const Vec<D>& g) {
+                    ai -= g * (m * (pi_term + p[j] / (rho[j] * rho[j])));
+                });
+                neighbors_.for_boundary(i, [&](uint32_t k, const Vec<D>& g) {
+                    ai -= g * (rho0 * volume[k] * boundary_pressure_.pressure(k) * inv_rho2);
+                });
+                a[i] += ai - boundary_grad_[i] * (rho0 * kGamma * pi_term);
+            }
+        });
+        last_dt_ = fdt;
+        this->report_ = SolverReport{iterations, steady_iterations, reached};
+        return integrate_step(w, dt);
+    }
+
+    size_t memory_bytes() const override {
+        return neighbors_.memory_bytes() + boundary_pressure_.memory_bytes() +
+               vector_bytes(d_ii_, v_adv_, S_, boundary_grad_, a_ii_, drift_, b_, p_next_, surface_, err_sum_,
+                            residual_sum_);
+    }
+
+private:
+    // Relaxed Jacobi (paper eq. 13) on the pressure p = w.fluid.p for the source b_ = rho0 - rho_adv, with
+    // p_i >= floor_i (floor = nullptr: the steady solve, floor 0 and free-surface particles held at 0; else the
+    // correction on top of the steady pressure, floor = p_s), until the mean complementarity residual
+    // (|rho_i^l / rho0 - 1| where p_i > floor_i, max(0, rho_i^l / rho0 - 1) where p_i = floor_i) is <= tolerance
+    // and at least min_iterations were done, or max_iterations. `reached` returns the mean compression
+    // max(0, rho_i^l / rho0 - 1) of the last sweep.
+    int solve(World<D>& w, float fdt, const std::vector<float>* floor, double tolerance, int min_iterations,
+              int max_iterations, double& reached) {
+        const size_t n = w.fluid.size();
+        const size_t chunks = chunk_count(n, kGrain);
+        const float dt2 = fdt * fdt;
+        const float m = w.c.mass, rho0 = w.c.rest_density, inv_rho0 = 1.0f / rho0;
+        const std::vector<float>& rho = w.fluid.rho;
+        const std::vector<float>& volume = w.boundary.volume;
+        std::vector<float>& p = w.fluid.p;
+        int iterations = 0;
+        while (iterations < max_iterations) {
             // S_i = sum_j d_ij p_j + the boundary pressures' share, -dt^2 rho0 / rho_i^2 sum_b V_b p_b grad W_ib.
             boundary_pressure_.update(p);
             parallel_for(*w.jobs, n, kGrain, [&](size_t b, size_t e) {
@@ -162,6 +283,10 @@ public:
             parallel_for(*w.jobs, n, kGrain, [&](size_t b, size_t e) {
                 double es = 0.0, rs = 0.0;
                 for (size_t i = b; i < e; ++i) {
+                    if (!floor && surface_[i]) {
+                        p_next_[i] = 0.0f;
+                        continue;
+                    }
                     const Vec<D> Si = S_[i];
                     const float pi = p[i];
                     const float dji_scale = dt2 * m / (rho[i] * rho[i]);
@@ -173,12 +298,13 @@ public:
                     });
                     o += rho0 * dot(Si, boundary_grad_[i]);
                     const float aii = a_ii_[i];
+                    const float lo = floor ? (*floor)[i] : 0.0f;
                     const float rho_l = rho0 - b_[i] + aii * pi + o;
                     const float compression = std::max(0.0f, rho_l * inv_rho0 - 1.0f);
                     es += compression;
-                    rs += pi > 0.0f ? std::fabs(rho_l * inv_rho0 - 1.0f) : compression;
-                    p_next_[i] = std::fabs(aii) > 1e-30f ? std::max(0.0f, (1.0f - kOmega) * pi + kOmega * (b_[i] - o) / aii)
-                                                         : 0.0f;
+                    rs += pi > lo ? std::fabs(rho_l * inv_rho0 - 1.0f) : compression;
+                    p_next_[i] = std::fabs(aii) > 1e-30f ? std::max(lo, (1.0f - kOmega) * pi + kOmega * (b_[i] - o) / aii)
+                                                         : lo;
                 }
                 err_sum_[b / kGrain] = es;
                 residual_sum_[b / kGrain] = rs;
@@ -192,45 +318,19 @@ public:
             reached = n ? total / static_cast<double>(n) : 0.0;
             residual = n ? residual / static_cast<double>(n) : 0.0;
             ++iterations;
-            if (residual <= s.max_density_error && iterations >= s.min_iterations) break;
+            if (residual <= tolerance && iterations >= min_iterations) break;
         }
-
-        // Pressure accelerations (from the cached gradients) and the warm start.
-        boundary_pressure_.update(p);
-        parallel_for(*w.jobs, n, kGrain, [&](size_t b, size_t e) {
-            for (size_t i = b; i < e; ++i) {
-                const float inv_rho2 = 1.0f / (rho[i] * rho[i]);
-                const float pi_term = p[i] * inv_rho2;
-                Vec<D> ai{};
-                neighbors_.for_fluid(i, [&](uint32_t j, const Vec<D>& g) {
-                    ai -= g * (m * (pi_term + p[j] / (rho[j] * rho[j])));
-                });
-                neighbors_.for_boundary(i, [&](uint32_t k, const Vec<D>& g) {
-                    ai -= g * (rho0 * volume[k] * boundary_pressure_.pressure(k) * inv_rho2);
-                });
-                a[i] += ai - boundary_grad_[i] * (rho0 * kGamma * pi_term);
-                warm[i] = p[i];
-            }
-        });
-        last_dt_ = fdt;
-        last_short_ = dt < dt_free;
-        this->report_ = SolverReport{iterations, 0, reached};
-        return integrate_step(w, dt);
+        return iterations;
     }
 
-    size_t memory_bytes() const override {
-        return neighbors_.memory_bytes() + boundary_pressure_.memory_bytes() +
-               vector_bytes(d_ii_, v_adv_, S_, boundary_grad_, a_ii_, b_, p_next_, err_sum_, residual_sum_);
-    }
-
-private:
-    size_t previous_pressure_;  // World attribute: last step's pressure (Pa), for the warm start
+    size_t steady_;             // World attribute: the steady pressure p_s of the last step (Pa), for the warm start
+    uint32_t min_neighbors_ = 0;  // fewer neighbours (fluid + boundary) than this: free surface, p_s = 0
     float last_dt_ = 0.0f;      // the last step (s), 0 before the first
-    bool last_short_ = false;   // the last step was shorter than the CFL step (it landed on an output time)
     NeighborList<D> neighbors_;
     PressureBoundary<D> boundary_pressure_;
     std::vector<Vec<D>> d_ii_, v_adv_, S_, boundary_grad_;  // boundary_grad_ = sum_b V_b grad W_ib
-    std::vector<float> a_ii_, b_, p_next_;
+    std::vector<float> a_ii_, drift_, b_, p_next_;         // drift_ = dt Drho_i of the advected velocities
+    std::vector<uint8_t> surface_;                         // 1: deficient neighbourhood (free surface)
     std::vector<double> err_sum_, residual_sum_;
 };
 
