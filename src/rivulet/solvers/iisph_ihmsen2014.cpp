@@ -54,32 +54,39 @@
 //
 // The split (measured, Release, 2 threads, against 9d986cd's single pressure p^0 = p(last step) / 2 of
 // the paper's section 3.4 with the whole present error corrected in each step):
-//  - pressure_wave_2d (a block 11% compressed at the start) blew up in step 1 (100 iterations, mean residual
-//    2.4%, edge particles at ~1200 m/s^2): the paper removes the whole compression in one step, at the
-//    velocity of its displacement over dt. Now it runs its 2 s (1253 steps, 11.3 correction + 8.4 steady
-//    iterations per step, largest speed 1.96 m/s; PCISPH 1304 steps, 10.4 + 10.7, 2.14 m/s). The cap alone
-//    on the single pressure (a previous attempt) let it run at 33.6 iterations per step but raised the
-//    box-obstacle case's largest compression to 17-21%.
-//  - The 40 x 40 hydrostatic tank of the tests (5 mm, support ratio 2, settled window 0.6-1 s, 201 steps):
-//    76.7 -> 12.2 correction + 1.0 steady iterations per step (at most 79 -> 17), mean density error 0.0998%
-//    either way. Half the last pressure as the warm start loses half the hydrostatic pressure every step,
-//    a smooth deficit that Jacobi rebuilds slowest; the steady pressure balances gravity whatever dt and is
-//    kept in full. The shipped hydrostatic_2d (4 mm, ratio 2.5, to 2 s): 60.9 -> 2.2 + 1.8 per step, 32 s ->
-//    5 s; largest speed over 1.5-2 s 0.002 -> 0.024 m/s (sqrt(2 g dx) = 0.28).
+//  - pressure_wave_2d (a block 11% compressed at the start) blew up in step 1 (100 iterations, mean
+//    residual 2.4%, edge particles at ~1200 m/s^2): the paper removes the whole compression in one step,
+//    at the velocity of its displacement over dt. Now it runs its 2 s (1253 steps, 11.3 correction + 8.4
+//    steady iterations per step, largest speed 1.96 m/s; PCISPH 1304 steps, 10.4 + 10.7, 2.14 m/s). The
+//    cap alone on the single pressure (a previous attempt) let it run at 33.6 iterations per step but
+//    raised the box-obstacle case's largest compression to 17-21%.
+//  - The 40 x 40 hydrostatic tank of the tests (5 mm, support ratio 2, settled window 0.6-1 s, 201
+//    steps): 76.7 -> 12.2 correction + 1.0 steady iterations per step (at most 79 -> 17), mean density
+//    error 0.0998% either way; 12.0 to 14.1 (at most 15 to 21) with the viscosity alpha moved by +-1e-4
+//    and +-2e-4 relative (before 76.7 to 76.9). At support ratio 2.5 (the profile test) 39.6 -> 2.0 +
+//    1.0, mean error 0.0996% -> 0.0317%, worst layer 1.40% -> 1.52% of rho g H; at ratio 2 (profile not
+//    judged) 3.01% -> 3.15% (2.77-4.90% -> 2.65-3.15% under the alpha perturbations), the floor layers
+//    +2.35, +0.57, +2.83, -0.74, +3.15% (before +2.48, +1.86, +1.89, +1.45, +2.00%). Half the last
+//    pressure as the warm start loses half the hydrostatic pressure every step, a smooth deficit that
+//    Jacobi rebuilds slowest; the steady pressure balances gravity whatever dt and is kept in full. The
+//    shipped hydrostatic_2d (4 mm, ratio 2.5, to 2 s): 60.9 -> 2.2 + 1.8 per step, 32 s -> 5 s; largest
+//    speed over 1.5-2 s 0.002 -> 0.024 m/s (sqrt(2 g dx) = 0.28).
 //  - The steady tolerance, as PCISPH's: 0.05 x 6.0 + 1.0 per step in the tank, 3.3 + 11.2 in the 2D dam
-//    break a/40; 0.1 x 12.2 + 1.0 and 3.4 + 4.8; 0.2 x 27.3 + 1.0 and 3.7 + 2.2; 0.3 x 26.2 + 1.0 and
-//    4.6 + 1.6 (the dam break one step at the limit); 1 x 86.8 + 1.0 (one step at the limit) and
-//    5.7 + 1.0 (6 at the limit).
+//    break a/40; 0.1 x 12.2 + 1.0 and 3.4 + 4.8; 0.2 x 27.3 + 1.0 and 3.7 + 2.2; 0.3 x 26.2 + 1.0 and 4.6
+//    + 1.6 (the dam break one step at the limit); 1 x 86.8 + 1.0 (one step at the limit) and 5.7 + 1.0 (6
+//    at the limit).
 //  - Cost in flows: 2D dam break a/40 (3200 particles, to 1 s) 3.4 + 4.8 against 5.1 iterations per step
-//    (8.6 s against 6.1 s), 3D dam break a/10 (2000 particles, 0.6 s) 2.3 + 6.6 against 3.0 (2.8 s against
-//    1.6 s), the comparison's 40k 2D dam break (0.1 s, dt_max 0.5 ms) 31.8 + 10.4 against 20.8 (15.7 s
-//    either way, a loaded machine). The 1% cap lets a particle hit by the surge stay compressed for a few
-//    steps: largest single compression (every step) 11.8% -> 17.4% (2D), 6.1% -> 13.8% (3D), not judged.
+//    (8.6 s against 6.1 s), 3D dam break a/10 (2000 particles, 0.6 s) 2.3 + 6.6 against 3.0 (2.8 s
+//    against 1.6 s), the comparison's 40k 2D dam break (0.1 s, dt_max 0.5 ms) 31.8 + 10.4 against 20.8
+//    (15.7 s either way, a loaded machine). The 1% cap lets a particle hit by the surge stay compressed
+//    for a few steps: largest single compression (every step) 11.8% -> 17.4% (2D), 6.1% -> 13.8% (3D),
+//    not judged; with the split but without the cap 7.5% and 6.7% (box obstacle 7.4%, every 5th step
+//    6.2%), but pressure_wave_2d then blows up in step 1 again (density error 0.345).
 //  - Box-obstacle dam break (obstacle_2d_case, largest single compression judged every 5th step < 10%):
 //    6.77% -> 7.34%; under relative perturbations of the source terms by 0, +-1e-6, +1.5e-6, +-2e-6,
-//    +2.5e-6, +-3e-6 (nine runs each; now both solves' sources) 6.05-19.43% before (5 of 9 at 10% or more) and 4.61-12.71% now (1 of
-//    9, at +3e-6), every step 10.7-19.4% before and 6.9-13.3% now; at most 71 iterations in a step before,
-//    20 + steady now.
+//    +2.5e-6, +-3e-6 (nine runs each; now both solves' sources) 6.05-19.43% before (5 of 9 at 10% or
+//    more) and 4.61-12.71% now (1 of 9, at +3e-6), every step 10.7-19.4% before and 6.9-13.3% now; at
+//    most 71 iterations in a step before, 20 + steady now.
 //
 // Steps shortened to land on an output time (`rivulet run --every`, Simulation::advance_to, the web page's
 // frames) correct only dt / dt_free of the present density error, and the next step's steady warm start is
