@@ -75,10 +75,10 @@
 //    break a/40; 0.1 x 12.2 + 1.0 and 3.4 + 4.8; 0.2 x 27.3 + 1.0 and 3.7 + 2.2; 0.3 x 26.2 + 1.0 and 4.6
 //    + 1.6 (the dam break one step at the limit); 1 x 86.8 + 1.0 (one step at the limit) and 5.7 + 1.0 (6
 //    at the limit).
-//  - Cost in flows: 2D dam break a/40 (3200 particles, to 1 s) 3.4 + 4.8 against 5.1 iterations per step
-//    (8.6 s against 6.1 s), 3D dam break a/10 (2000 particles, 0.6 s) 2.3 + 6.6 against 3.0 (2.8 s
-//    against 1.6 s), the comparison's 40k 2D dam break (0.1 s, dt_max 0.5 ms) 31.8 + 10.4 against 20.8
-//    (15.7 s either way, a loaded machine). The 1% cap lets a particle hit by the surge stay compressed
+//  - Cost in flows (wall times back to back on a quiet machine): 2D dam break a/40 (3200 particles, to
+//    1 s) 3.4 + 4.8 against 5.1 iterations per step (3.0-3.1 s against 2.25 s), 3D dam break a/10 (2000
+//    particles, 0.6 s) 2.3 + 6.6 against 3.0 (0.90 s against 0.60 s), the comparison's 40k 2D dam break
+//    (0.1 s, dt_max 0.5 ms, frames every 5 ms) 31.8 + 10.4 against 20.8 (16.3 s against 9.0 s). The 1% cap lets a particle hit by the surge stay compressed
 //    for a few steps: largest single compression (every step) 11.8% -> 17.4% (2D), 6.1% -> 13.8% (3D),
 //    not judged; with the split but without the cap 7.5% and 6.7% (box obstacle 7.4%, every 5th step
 //    6.2%), but pressure_wave_2d then blows up in step 1 again (density error 0.345).
