@@ -34,4 +34,7 @@ TEST(SolverDfsph, RecomputedGradientFactorsGiveTheSameRun) { recomputed_gradient
 // Before the reversal damping and the bounded wall term (dfsph_bender2015.cpp) it blew up at t = 1.56 s.
 TEST(SolverDfsph, DeepTankAtRestStaysAtRest) { deep_tank_case("dfsph"); }
 
+// pressure_wave_2d's compressed start (compressed_start_case): runs since start_density()'s 1% per step cap.
+TEST(SolverDfsph, CompressedStartDoesNotBlowUp) { compressed_start_case("dfsph"); }
+
 }  // namespace

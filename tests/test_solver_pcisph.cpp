@@ -34,4 +34,7 @@ TEST(SolverPcisph, TinyStepThenFullStepKeepsATankAtRest) { tiny_step_case("pcisp
 // 0.085 m/s with the walls' hydrostatic pressure clamped at p_b >= p_i.
 TEST(SolverPcisph, DeepTankAtRestStaysAtRest) { deep_tank_case("pcisph"); }
 
+// pressure_wave_2d's compressed start (compressed_start_case): runs since start_density()'s 1% per step cap.
+TEST(SolverPcisph, CompressedStartDoesNotBlowUp) { compressed_start_case("pcisph"); }
+
 }  // namespace
