@@ -127,10 +127,11 @@ def table_threads(rows, series, what):
 
 
 def table_dfsph(rows):
-    g = group(rows, "dfsph")
-    out = ["| threads | fluid particles | ms/step, median | mean dt (ms) | density + divergence iterations/step | M particle-steps/s | SPlisHSPlasH ms/step | SPlisHSPlasH M particle-steps/s | ratio (ours / theirs) | ratio per simulated second |",
-           "| ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |"]
-    for (label, t), runs in sorted(g.items(), key=lambda kv: kv[0][1]):
+    out = ["| build | threads | fluid particles | ms/step, median | mean dt (ms) | density + divergence iterations/step | M particle-steps/s | SPlisHSPlasH ms/step | SPlisHSPlasH M particle-steps/s | ratio (ours / theirs) | ratio per simulated second |",
+           "| --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |"]
+    cases = [(build, item) for series, build in (("dfsph", "portable (SSE2)"), ("dfsph_native", "`-march=native` (AVX2 + FMA)"))
+             for item in sorted(group(rows, series).items(), key=lambda kv: kv[0][1])]
+    for build, ((label, t), runs) in cases:
         ref_ms = SPH_REF["ms_per_step"].get(t)
         if ref_ms is None:
             continue
@@ -140,8 +141,8 @@ def table_dfsph(rows):
         dt = med(runs, "dt_avg") * 1e3
         # Wall time per simulated second: ms/step / dt, theirs 8.8 ms / 4.1 ms.
         per_sim = (ref_ms / SPH_REF["dt_ms"]) / (ms / dt) if dt > 0 else float("nan")
-        out.append("| %d | %d | %.2f | %.2f | %.1f + %.1f | %.3f | %.1f | %.3f | **%.2f** | %.2f |" % (
-            t, runs[0]["particles"], ms, dt, med(runs, "pressure_iterations_avg"), med(runs, "divergence_iterations_avg"),
+        out.append("| %s | %d | %d | %.2f | %.2f | %.1f + %.1f | %.3f | %.1f | %.3f | **%.2f** | %.2f |" % (
+            build, t, runs[0]["particles"], ms, dt, med(runs, "pressure_iterations_avg"), med(runs, "divergence_iterations_avg"),
             ours, ref_ms, theirs, ours / theirs, per_sim))
     return "\n".join(out)
 
@@ -151,7 +152,7 @@ def table_memory(rows):
            "| --- | --- | ---: | ---: | ---: | ---: |"]
     seen = set()
     for r in rows:
-        if r.get("series") not in ("threads3d", "threads2d", "dfsph", "memory"):
+        if r.get("series") not in ("threads3d", "threads2d", "dfsph", "memory"):  # dfsph_native: the same bytes
             continue
         recomputed = "solver.cache_gradients=false" in r.get("args", "")
         key = (r["series"], r["label"], recomputed)

@@ -14,7 +14,10 @@
 #   SIZES="10000" SCALING_MAX=0 REPEATS=1 bash scripts/bench.sh   # a quick check of the harness
 #   RESULTS=/tmp/r.jsonl REPORT_ONLY=1 bash scripts/bench.sh   # rewrite the docs from earlier results
 #   SERIES="dfsph" bash scripts/bench.sh              # rerun one series, keep the others' earlier results
-#                                                     # (series: threads scaling dfsph memory callgrind)
+#                                                     # (series: threads scaling dfsph dfsph_native memory callgrind)
+# The dfsph_native series repeats the DFSPH case with a CLI built for this CPU (-DRIVULET_NATIVE_ARCH=ON:
+# -march=native, AVX2 + FMA here, as SPlisHSPlasH's figures were built), configured and built into
+# NATIVE_BUILD (default: <build>-native).
 set -euo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"
 build="${BUILD:-build}"
@@ -63,7 +66,7 @@ run() {
   done
 }
 
-series_wanted="${SERIES:-threads scaling dfsph memory callgrind}"
+series_wanted="${SERIES:-threads scaling dfsph dfsph_native memory callgrind}"
 want() { [[ " $series_wanted " == *" $1 "* ]]; }
 if [ -z "${REPORT_ONLY:-}" ]; then
   # Keep the earlier results of the series not rerun (threads3d/threads2d lines belong to "threads" and
@@ -72,7 +75,8 @@ if [ -z "${REPORT_ONLY:-}" ]; then
     keep="$("$python" -c "
 import json, sys
 wanted = sys.argv[2].split()
-own = {'threads3d': ('threads', 'scaling'), 'threads2d': ('threads',), 'dfsph': ('dfsph',), 'memory': ('memory',),
+own = {'threads3d': ('threads', 'scaling'), 'threads2d': ('threads',), 'dfsph': ('dfsph',),
+       'dfsph_native': ('dfsph_native',), 'memory': ('memory',),
        'callgrind': ('callgrind',)}
 for line in open(sys.argv[1]):
     d = json.loads(line)
@@ -110,6 +114,20 @@ if [ -z "${REPORT_ONLY:-}" ] && want dfsph; then
     run dfsph 7000 dam_break_3d "$t" 1500 100 --set particle_spacing=0.0097 --set solver.name=dfsph \
         --set solver.max_density_error=0.0005
   done
+fi
+if [ -z "${REPORT_ONLY:-}" ] && want dfsph_native; then
+  native_build="${NATIVE_BUILD:-$build-native}"
+  echo "bench: building the -march=native CLI in $native_build"
+  cmake -S "$root" -B "$native_build" -DCMAKE_BUILD_TYPE=Release -DRIVULET_NATIVE_ARCH=ON \
+    -DRIVULET_BUILD_TESTS=OFF -DRIVULET_BUILD_BENCH=OFF > /dev/null
+  cmake --build "$native_build" -j2 --target rivulet_cli > /dev/null
+  portable_cli="$cli"
+  cli="$native_build/bin/rivulet"
+  for t in 1 2; do
+    run dfsph_native 7000 dam_break_3d "$t" 1500 100 --set particle_spacing=0.0097 --set solver.name=dfsph \
+        --set solver.max_density_error=0.0005
+  done
+  cli="$portable_cli"
 fi
 if [ -z "${REPORT_ONLY:-}" ] && want memory; then
   # DFSPH's memory at the sizes of the 300 B goal, with the gradient factors kept per pair (the default) and
