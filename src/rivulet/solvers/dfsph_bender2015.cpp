@@ -170,21 +170,12 @@ private:
         const float m = w.c.mass, rho0 = w.c.rest_density;
         const Kernel<D>& W = w.c.kernel;
         // Rest-lattice neighbour count (self excluded) and sum_j |m grad W|^2.
-        const int reach = static_cast<int>(std::ceil(w.c.H / w.c.spacing));
         int full = 0;
         float rest_sq = 0.0f;
-        for (int k = (D == 3 ? -reach : 0); k <= (D == 3 ? reach : 0); ++k)
-            for (int jj = -reach; jj <= reach; ++jj)
-                for (int ii = -reach; ii <= reach; ++ii) {
-                    if (ii == 0 && jj == 0 && k == 0) continue;
-                    const int idx[3] = {ii, jj, k};
-                    Vec<D> xij;
-                    for (int a = 0; a < D; ++a) xij[a] = static_cast<float>(idx[a]) * w.c.spacing;
-                    const float r = length(xij);
-                    if (r >= w.c.H) continue;
-                    ++full;
-                    rest_sq += length_squared(W.gradient(xij, r) * m);
-                }
+        for_each_rest_lattice_neighbor(w, [&](const Vec<D>& xij, float r) {
+            ++full;
+            rest_sq += length_squared(W.gradient(xij, r) * m);
+        });
         // A particle with fewer than 3/4 of the rest-lattice neighbours (20 of 26 in 3D, 6 of 8 in 2D at
         // support ratio 2, as in the authors' code) sits at a free surface: its velocity divergence is not
         // corrected, otherwise the divergence solver would pull the surface inwards.

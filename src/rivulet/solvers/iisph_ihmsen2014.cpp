@@ -129,17 +129,8 @@ public:
     explicit Iisph(World<D>& w) : steady_(w.add_attribute(0.0f)) {
         // Neighbours (self excluded) of a particle in a full rest lattice at the scene spacing, for the
         // free-surface test of the steady solve (as PCISPH and DFSPH).
-        const int reach = static_cast<int>(std::ceil(w.c.H / w.c.spacing)) + 1;
         int full = 0;
-        for (int k = (D == 3 ? -reach : 0); k <= (D == 3 ? reach : 0); ++k)
-            for (int j = -reach; j <= reach; ++j)
-                for (int i = -reach; i <= reach; ++i) {
-                    const int idx[3] = {i, j, k};
-                    Vec<D> xij;
-                    for (int a = 0; a < D; ++a) xij[a] = static_cast<float>(idx[a]) * w.c.spacing;
-                    const float r = length(xij);
-                    if (r > 0.0f && r < w.c.H) ++full;
-                }
+        for_each_rest_lattice_neighbor(w, [&](const Vec<D>&, float) { ++full; });
         min_neighbors_ = static_cast<uint32_t>(std::ceil(kSurfaceNeighbors * full));
     }
 

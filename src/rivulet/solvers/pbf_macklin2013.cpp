@@ -211,17 +211,8 @@ private:
     void set_constants(const World<D>& w) {
         const Kernel<D>& W = w.c.kernel;
         const float m = w.c.mass, rho0 = w.c.rest_density;
-        const int reach = static_cast<int>(std::ceil(w.c.H / w.c.spacing));
         float s0 = 0.0f;
-        for (int k = (D == 3 ? -reach : 0); k <= (D == 3 ? reach : 0); ++k)
-            for (int jj = -reach; jj <= reach; ++jj)
-                for (int ii = -reach; ii <= reach; ++ii) {
-                    const int idx[3] = {ii, jj, k};
-                    Vec<D> xij;
-                    for (int a = 0; a < D; ++a) xij[a] = static_cast<float>(idx[a]) * w.c.spacing;
-                    const float r = length(xij);
-                    if (r > 0.0f && r < w.c.H) s0 += length_squared(W.gradient(xij, r) * (m / rho0));
-                }
+        for_each_rest_lattice_neighbor(w, [&](const Vec<D>& xij, float r) { s0 += length_squared(W.gradient(xij, r) * (m / rho0)); });
         s0_ = s0;
         eps_ = kCfm * s0;
         vorticity_ = static_cast<float>(w.def.solver.pbf.vorticity_confinement);

@@ -112,23 +112,15 @@ constexpr float kGamma = 2.0f;     // mirrored boundary pressure factor of the c
 /// (the denominator of delta / beta); `full` returns the lattice's neighbour count (self excluded).
 template <int D>
 double prototype_gradient_sum(const World<D>& w, int& full) {
-    const int reach = static_cast<int>(std::ceil(w.c.H / w.c.spacing)) + 1;
     Vec<D> sum{};
     double sum2 = 0.0;
     full = 0;
-    for (int k = (D == 3 ? -reach : 0); k <= (D == 3 ? reach : 0); ++k)
-        for (int j = -reach; j <= reach; ++j)
-            for (int i = -reach; i <= reach; ++i) {
-                const int idx[3] = {i, j, k};
-                Vec<D> xij;
-                for (int a = 0; a < D; ++a) xij[a] = static_cast<float>(idx[a]) * w.c.spacing;
-                const float r = length(xij);
-                if (r <= 0.0f || r >= w.c.H) continue;
-                ++full;
-                const Vec<D> g = w.c.kernel.gradient(xij, r);
-                sum += g;
-                sum2 += static_cast<double>(length_squared(g));
-            }
+    for_each_rest_lattice_neighbor(w, [&](const Vec<D>& xij, float r) {
+        ++full;
+        const Vec<D> g = w.c.kernel.gradient(xij, r);
+        sum += g;
+        sum2 += static_cast<double>(length_squared(g));
+    });
     return static_cast<double>(length_squared(sum)) + sum2;
 }
 

@@ -9,6 +9,7 @@
 //     rivulet::StepResult r = solver->step(world, max_dt);
 #pragma once
 #include <algorithm>
+#include <cmath>
 #include <memory>
 #include <string>
 #include <vector>
@@ -56,6 +57,23 @@ inline constexpr float kMaxCorrectionPerStep = 0.01f;
 /// pressure_wave_2d still blew up at t = 0.6 s; so did the single pressure PCISPH had, at t = 0.3 s.
 inline float start_density(float rho, float rest_density) {
     return rest_density + std::min(rho - rest_density, kMaxCorrectionPerStep * rest_density);
+}
+
+/// Calls f(x_ij, r) for every site j of a full rest lattice at the world's spacing around a particle at
+/// the origin that lies within the support radius (0 < r < H), in a fixed order: the prototype particle of
+/// PCISPH's delta, DFSPH's and IISPH's free-surface test and PBF's constraint force mixing.
+template <int D, class F>
+void for_each_rest_lattice_neighbor(const World<D>& w, F&& f) {
+    const int reach = static_cast<int>(std::ceil(w.c.H / w.c.spacing));
+    for (int k = (D == 3 ? -reach : 0); k <= (D == 3 ? reach : 0); ++k)
+        for (int j = -reach; j <= reach; ++j)
+            for (int i = -reach; i <= reach; ++i) {
+                const int idx[3] = {i, j, k};
+                Vec<D> xij;
+                for (int a = 0; a < D; ++a) xij[a] = static_cast<float>(idx[a]) * w.c.spacing;
+                const float r = length(xij);
+                if (r > 0.0f && r < w.c.H) f(xij, r);
+            }
 }
 
 /// Sum of the capacities in bytes of the vectors given.
