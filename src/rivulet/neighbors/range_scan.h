@@ -40,6 +40,33 @@ struct SoaPositions {
     }
 };
 
+/// The distance test of one particle against a group of four candidates: the shared core of scan_range4 and
+/// list_hits.
+template <int D>
+struct GroupTest4 {
+    const float* xs[D];
+    f32x4 centre[D];
+    f32x4 limit;
+    GroupTest4(const SoaPositions<D>& p, const Vec<D>& xi, float r2_max) : limit(splat4(r2_max)) {
+        for (int a = 0; a < D; ++a) {
+            xs[a] = p.axis[a].data();
+            centre[a] = splat4(xi[a]);
+        }
+    }
+    /// Bit k set where candidate j + k is below e and within r2_max; r2 gets the four squared distances.
+    unsigned hits(uint32_t j, uint32_t e, f32x4& r2) const {
+        f32x4 d = centre[0] - load4(xs[0] + j);
+        r2 = d * d;
+        for (int a = 1; a < D; ++a) {
+            d = centre[a] - load4(xs[a] + j);
+            r2 += d * d;
+        }
+        unsigned h = lane_mask(r2 < limit);
+        if (e - j < 4) h &= (1u << (e - j)) - 1u;  // the lanes past e are later particles or padding
+        return h;
+    }
+};
+
 /// The distance test four candidates at a time, for a vectorised use of the hits: f(j, r2, hits) for
 /// every group of four candidates j, ..., j + 3 in [b, e) with at least one hit, r2 holding their four
 /// squared distances and bit k of `hits` set where candidate j + k is in [b, e) and within r2_max. Lanes
@@ -48,22 +75,10 @@ struct SoaPositions {
 /// (SoaPositions::resize pads them): the lanes past e are loaded (later particles or padding) and masked off.
 template <int D, class F>
 inline void scan_range4(const SoaPositions<D>& p, uint32_t b, uint32_t e, const Vec<D>& xi, float r2_max, F&& f) {
-    const float* xs[D];
-    f32x4 centre[D];
-    for (int a = 0; a < D; ++a) {
-        xs[a] = p.axis[a].data();
-        centre[a] = splat4(xi[a]);
-    }
-    const f32x4 limit = splat4(r2_max);
+    const GroupTest4<D> test(p, xi, r2_max);
     for (uint32_t j = b; j < e; j += 4) {
-        f32x4 d = centre[0] - load4(xs[0] + j);
-        f32x4 r2 = d * d;
-        for (int a = 1; a < D; ++a) {
-            d = centre[a] - load4(xs[a] + j);
-            r2 += d * d;
-        }
-        unsigned hits = lane_mask(r2 < limit);
-        if (e - j < 4) hits &= (1u << (e - j)) - 1u;  // the lanes past e are later particles or padding
+        f32x4 r2;
+        const unsigned hits = test.hits(j, e, r2);
         if (hits) f(j, r2, hits);
     }
 }
@@ -91,23 +106,11 @@ inline constexpr PackedLanes kPackedLanes{};
 /// branch predictor learns, and a loop over each group's hits mispredicted once more per group.
 template <int D>
 inline uint32_t list_hits(const SoaPositions<D>& p, uint32_t b, uint32_t e, const Vec<D>& xi, float r2_max, uint32_t* out) {
-    const float* xs[D];
-    f32x4 centre[D];
-    for (int a = 0; a < D; ++a) {
-        xs[a] = p.axis[a].data();
-        centre[a] = splat4(xi[a]);
-    }
-    const f32x4 limit = splat4(r2_max);
+    const GroupTest4<D> test(p, xi, r2_max);
     uint32_t count = 0;
     for (uint32_t j = b; j < e; j += 4) {
-        f32x4 d = centre[0] - load4(xs[0] + j);
-        f32x4 r2 = d * d;
-        for (int a = 1; a < D; ++a) {
-            d = centre[a] - load4(xs[a] + j);
-            r2 += d * d;
-        }
-        unsigned hits = lane_mask(r2 < limit);
-        if (e - j < 4) hits &= (1u << (e - j)) - 1u;  // the lanes past e are later particles or padding
+        f32x4 r2;
+        const unsigned hits = test.hits(j, e, r2);
         u32x4 lanes;
         std::memcpy(&lanes, kPackedLanes.lanes[hits], sizeof lanes);
         lanes += j;
