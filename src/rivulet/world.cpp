@@ -577,7 +577,11 @@ void World<D>::compute_non_pressure_accelerations() {
     const ViscosityModel model = c.viscosity;
     const bool xsph = c.xsph > 0.0f;
     if (xsph && xsph_dv.size() != fluid.size()) xsph_dv.assign(fluid.size(), Vec<D>{});
-    if (model == ViscosityModel::artificial && !xsph && gradient_factors_cached()) {
+    // The four-lane pass whenever the lists hold (every solver's step builds them first): with F kept or
+    // made by the spline in the lanes (WCSPH and PBF, whose lists keep no factors; their force passes used
+    // the r^2 table before, and the spline moved WCSPH's 3D 7k step from 301.8 to 241.0 M instructions
+    // together with the four-lane pressure pass).
+    if (model == ViscosityModel::artificial && !xsph && neighbor_lists_valid()) {
         compute_artificial_viscosity_cached();
     } else parallel_for(*jobs, fluid.size(), kGrain, [&](size_t b, size_t e) {
         for (size_t i = b; i < e; ++i) {
@@ -626,7 +630,6 @@ void World<D>::compute_non_pressure_accelerations() {
 
 template <int D>
 void World<D>::add_pressure_accelerations() {
-    const KernelTable<D>& T = c.kernel_table;
     const float m = c.mass, rho0 = c.rest_density;
     // p/rho^2 once per particle (fluid in scratch_float_, boundary in boundary_pressure_term_) instead of
     // once per pair: the same expressions, so the same values.
@@ -642,29 +645,34 @@ void World<D>::add_pressure_accelerations() {
             boundary_pressure_term_[k] =
                 boundary.p[k] > 0.0f ? boundary.gain[k] * boundary.p[k] / (boundary.rho[k] * boundary.rho[k]) : 0.0f;
     });
+    // Monaghan (1992) symmetric form: a_i = -sum_j m_j (p_i/rho_i^2 + p_j/rho_j^2) grad W_ij.
+    // Boundary: the symmetric pair force with the boundary particle's own pressure,
+    //   a_i -= sum_b rho0 V_b (p_i/rho_i^2 + s_b p_b/rho_b^2) grad W_ib,
+    // where rho_b = rho0 + s_b (sum_j m W_bj - rest fluid part). Both terms are exact gradients of internal
+    // energies (the fluid's through rho_i, the wall particle's through rho_b), so walls do no net work, and
+    // since s_b scales the fluid part of rho_b to a full neighbourhood, p_b follows the adjacent fluid's
+    // pressure and the bottom layer is held at its hydrostatic pressure. (Pressure mirroring, p_b = p_i, was
+    // measured to add 13% to the mechanical energy of a sloshing tank at the first wall impact; Akinci's
+    // single p_i term alone under-supports the bottom layer, which then sits at twice the hydrostatic
+    // pressure.) Four listed pairs at a time (math/simd.h), F = W'(r)/r from the spline in the lanes.
+    const f32x4 fluid_scale = splat4(-m), wall_scale = splat4(-rho0);
     parallel_for(*jobs, n, kGrain, [&](size_t b, size_t e) {
         for (size_t i = b; i < e; ++i) {
-            const float pi_term = term[i];
-            Vec<D> ai{};
-            // Monaghan (1992) symmetric form: a_i = -sum_j m_j (p_i/rho_i^2 + p_j/rho_j^2) grad W_ij.
-            for_each_listed_fluid_neighbor(i, [&](uint32_t j, const Vec<D>& xij, float r2) {
-                if (r2 <= 0.0f) return;
-                ai -= xij * (T.gradient_factor(r2) * m * (pi_term + term[j]));
+            const f32x4 pi_term = splat4(term[i]);
+            f32x4 acc[D];
+            for (int d = 0; d < D; ++d) acc[d] = splat4(0.0f);
+            for_each_listed_fluid_pair4(i, [&](const uint32_t* j, const f32x4 (&dx)[D], f32x4 F) {
+                const f32x4 w = fluid_scale * F * (pi_term + gather4(term.data(), j));
+                for (int d = 0; d < D; ++d) acc[d] += dx[d] * w;
             });
-            // Boundary: the symmetric pair force with the boundary particle's own pressure,
-            //   a_i -= sum_b rho0 V_b (p_i/rho_i^2 + s_b p_b/rho_b^2) grad W_ib,
-            // where rho_b = rho0 + s_b (sum_j m W_bj - rest fluid part). Both terms are exact gradients of
-            // internal energies (the fluid's through rho_i, the wall particle's through rho_b), so walls do no
-            // net work, and since s_b scales the fluid part of rho_b to a full neighbourhood, p_b follows the
-            // adjacent fluid's pressure and the bottom layer is held at its hydrostatic pressure. (Pressure mirroring, p_b = p_i, was measured to add 13% to the mechanical energy of a
-            // sloshing tank at the first wall impact; Akinci's single p_i term alone under-supports the bottom
-            // layer, which then sits at twice the hydrostatic pressure.)
-            for_each_listed_boundary_neighbor(i, [&](uint32_t k, const Vec<D>& xik, float r2) {
-                if (r2 <= 0.0f) return;
-                const float pb_term = boundary_pressure_term_[k];
-                ai -= xik * (T.gradient_factor(r2) * rho0 * boundary.volume[k] * (pi_term + pb_term));
+            for_each_listed_boundary_pair4(i, [&](const uint32_t* k, const f32x4 (&dx)[D], f32x4 F) {
+                const f32x4 w = wall_scale * gather4(boundary.volume.data(), k) * F *
+                                (pi_term + gather4(boundary_pressure_term_.data(), k));
+                for (int d = 0; d < D; ++d) acc[d] += dx[d] * w;
             });
-            fluid.a[i] += ai;
+            Vec<D> ai = fluid.a[i];
+            for (int d = 0; d < D; ++d) ai[d] += sum4(acc[d]);
+            fluid.a[i] = ai;
         }
     });
 }
