@@ -147,6 +147,22 @@ def table_dfsph(rows):
     return "\n".join(out)
 
 
+def table_dfsph_sizes(rows):
+    g = group(rows, "dfsph_sizes")
+    two = sorted((k[0], v) for k, v in g.items() if k[1] == 2)
+    if not two:
+        return "(no DFSPH size runs)"
+    base = med(two[0][1], "ns_per_particle_step")
+    out = ["| target | fluid particles | spacing (m) | runs | steps timed | ns/particle-step, median (min-max) | density + divergence iterations/step | ratio to smallest | bytes/particle |",
+           "| ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |"]
+    for label, runs in two:
+        out.append("| %s | %d | %.4g | %d | %d | %s | %.1f + %.1f | %.2f | %.0f |" % (
+            "{:,}".format(label), runs[0]["particles"], spacing_of(runs), len(runs), runs[0]["steps"], fmt_ns(runs),
+            med(runs, "pressure_iterations_avg"), med(runs, "divergence_iterations_avg"),
+            med(runs, "ns_per_particle_step") / base, runs[0]["memory_bytes"] / runs[0]["particles"]))
+    return "\n".join(out)
+
+
 def table_memory(rows):
     out = ["| case | solver | fluid particles | boundary particles | memory_bytes | bytes per fluid particle |",
            "| --- | --- | ---: | ---: | ---: | ---: |"]
@@ -241,6 +257,7 @@ def main():
         "threads3d": table_threads(rows, "threads3d", "3D"),
         "threads2d": table_threads(rows, "threads2d", "2D"),
         "dfsph": table_dfsph(rows),
+        "dfsph_sizes": table_dfsph_sizes(rows),
         "memory": table_memory(rows),
         "callgrind": table_callgrind(rows),
     }

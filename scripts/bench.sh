@@ -3,6 +3,8 @@
 #   - the scaling series: 3D dam break, 2 threads, ~10k to ~1M fluid particles (SCALING_MAX caps it),
 #   - the thread series: 1 vs 2 threads at ~10k/40k/160k, 3D and 2D dam break (WCSPH),
 #   - DFSPH on the ~7k-particle 3D dam break against the SPlisHSPlasH figures quoted in issue 5,
+#   - the DFSPH size series: 2 threads, ~7k to ~400k fluid particles (SCALING_MAX caps it), the same
+#     tolerance, the first steps of the collapse (does the per-particle cost grow with the count?),
 #   - the memory series: DFSPH's bytes per particle at ~160k and ~1M with solver.cache_gradients true/false,
 # each configuration REPEATS times (medians are reported), then one callgrind instruction count of a
 # small fixed scene, and rewrites the generated tables of docs/benchmarks.md and
@@ -14,7 +16,7 @@
 #   SIZES="10000" SCALING_MAX=0 REPEATS=1 bash scripts/bench.sh   # a quick check of the harness
 #   RESULTS=/tmp/r.jsonl REPORT_ONLY=1 bash scripts/bench.sh   # rewrite the docs from earlier results
 #   SERIES="dfsph" bash scripts/bench.sh              # rerun one series, keep the others' earlier results
-#                                                     # (series: threads scaling dfsph dfsph_native memory callgrind)
+#                                                     # (series: threads scaling dfsph dfsph_native dfsph_sizes memory callgrind)
 # The dfsph_native series repeats the DFSPH case with a CLI built for this CPU (-DRIVULET_NATIVE_ARCH=ON:
 # -march=native, AVX2 + FMA here, as SPlisHSPlasH's figures were built), configured and built into
 # NATIVE_BUILD (default: <build>-native).
@@ -66,7 +68,7 @@ run() {
   done
 }
 
-series_wanted="${SERIES:-threads scaling dfsph dfsph_native memory callgrind}"
+series_wanted="${SERIES:-threads scaling dfsph dfsph_native dfsph_sizes memory callgrind}"
 want() { [[ " $series_wanted " == *" $1 "* ]]; }
 if [ -z "${REPORT_ONLY:-}" ]; then
   # Keep the earlier results of the series not rerun (threads3d/threads2d lines belong to "threads" and
@@ -76,7 +78,7 @@ if [ -z "${REPORT_ONLY:-}" ]; then
 import json, sys
 wanted = sys.argv[2].split()
 own = {'threads3d': ('threads', 'scaling'), 'threads2d': ('threads',), 'dfsph': ('dfsph',),
-       'dfsph_native': ('dfsph_native',), 'memory': ('memory',),
+       'dfsph_native': ('dfsph_native',), 'dfsph_sizes': ('dfsph_sizes',), 'memory': ('memory',),
        'callgrind': ('callgrind',)}
 for line in open(sys.argv[1]):
     d = json.loads(line)
@@ -128,6 +130,17 @@ if [ -z "${REPORT_ONLY:-}" ] && want dfsph_native; then
         --set solver.max_density_error=0.0005
   done
   cli="$portable_cli"
+fi
+if [ -z "${REPORT_ONLY:-}" ] && want dfsph_sizes; then
+  # DFSPH at growing counts (issue 5: against SPlisHSPlasH "the gap should widen, not shrink"): the same
+  # scene, support ratio and 0.05% tolerance, 2 threads, each size timed over its first steps (about 2M
+  # particle-steps, as the scaling series), the ~7k case of the dfsph series included at the same phase.
+  for n in 7000 40000 160000 400000; do
+    if [ "$n" -gt "$scaling_max" ]; then continue; fi
+    sp="$(spacing 3 $n)"; [ "$n" = 7000 ] && sp=0.0097
+    run dfsph_sizes "$n" dam_break_3d 2 "$(steps_for $n)" 2 --set "particle_spacing=$sp" --set solver.name=dfsph \
+        --set solver.max_density_error=0.0005
+  done
 fi
 if [ -z "${REPORT_ONLY:-}" ] && want memory; then
   # DFSPH's memory at the sizes of the 300 B goal, with the gradient factors kept per pair (the default) and
