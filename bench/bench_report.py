@@ -153,11 +153,12 @@ def table_dfsph_sizes(rows):
     if not two:
         return "(no DFSPH size runs)"
     base = med(two[0][1], "ns_per_particle_step")
-    out = ["| target | fluid particles | spacing (m) | runs | steps timed | ns/particle-step, median (min-max) | density + divergence iterations/step | ratio to smallest | bytes/particle |",
+    out = ["| target | fluid particles | spacing (m) | runs | steps timed from t (s) | ns/particle-step, median (min-max) | density + divergence iterations/step | ratio to smallest | bytes/particle |",
            "| ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |"]
     for label, runs in two:
-        out.append("| %s | %d | %.4g | %d | %d | %s | %.1f + %.1f | %.2f | %.0f |" % (
-            "{:,}".format(label), runs[0]["particles"], spacing_of(runs), len(runs), runs[0]["steps"], fmt_ns(runs),
+        out.append("| %s | %d | %.4g | %d | %d from %.3f | %s | %.1f + %.1f | %.2f | %.0f |" % (
+            "{:,}".format(label), runs[0]["particles"], spacing_of(runs), len(runs), runs[0]["steps"],
+            runs[0].get("time_start", 0.0), fmt_ns(runs),
             med(runs, "pressure_iterations_avg"), med(runs, "divergence_iterations_avg"),
             med(runs, "ns_per_particle_step") / base, runs[0]["memory_bytes"] / runs[0]["particles"]))
     return "\n".join(out)

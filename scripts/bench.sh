@@ -4,7 +4,7 @@
 #   - the thread series: 1 vs 2 threads at ~10k/40k/160k, 3D and 2D dam break (WCSPH),
 #   - DFSPH on the ~7k-particle 3D dam break against the SPlisHSPlasH figures quoted in issue 5,
 #   - the DFSPH size series: 2 threads, ~7k to ~400k fluid particles (SCALING_MAX caps it), the same
-#     tolerance, the first steps of the collapse (does the per-particle cost grow with the count?),
+#     tolerance, from t = 0.1 s (does the per-particle cost grow with the count?),
 #   - the memory series: DFSPH's bytes per particle at ~160k and ~1M with solver.cache_gradients true/false,
 # each configuration REPEATS times (medians are reported), then one callgrind instruction count of a
 # small fixed scene, and rewrites the generated tables of docs/benchmarks.md and
@@ -133,13 +133,14 @@ if [ -z "${REPORT_ONLY:-}" ] && want dfsph_native; then
 fi
 if [ -z "${REPORT_ONLY:-}" ] && want dfsph_sizes; then
   # DFSPH at growing counts (issue 5: against SPlisHSPlasH "the gap should widen, not shrink"): the same
-  # scene, support ratio and 0.05% tolerance, 2 threads, each size timed over its first steps (about 2M
-  # particle-steps, as the scaling series), the ~7k case of the dfsph series included at the same phase.
+  # scene, support ratio and 0.05% tolerance, 2 threads, each size timed from t = 0.1 s (the collapse under
+  # way: the first steps from rest build the hydrostatic pressure, with iteration counts that grow with the
+  # column's depth in particles) over about 2M particle-steps, the ~7k case at the comparison's spacing.
   for n in 7000 40000 160000 400000; do
     if [ "$n" -gt "$scaling_max" ]; then continue; fi
     sp="$(spacing 3 $n)"; [ "$n" = 7000 ] && sp=0.0097
-    run dfsph_sizes "$n" dam_break_3d 2 "$(steps_for $n)" 2 --set "particle_spacing=$sp" --set solver.name=dfsph \
-        --set solver.max_density_error=0.0005
+    run dfsph_sizes "$n" dam_break_3d 2 "$(steps_for $n)" 0 --warmup-time 0.1 --set "particle_spacing=$sp" \
+        --set solver.name=dfsph --set solver.max_density_error=0.0005
   done
 fi
 if [ -z "${REPORT_ONLY:-}" ] && want memory; then

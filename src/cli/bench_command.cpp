@@ -49,6 +49,11 @@ int bench_command(const BenchArgs& args) {
         return true;
     };
     if (!run_steps(args.warmup)) return kExitBlowUp;
+    int warmup_steps = args.warmup;
+    while (sim->time() < args.warmup_time) {
+        if (!run_steps(1)) return kExitBlowUp;
+        ++warmup_steps;
+    }
     const double t_start = sim->time();
     timing = true;
     const auto t0 = std::chrono::steady_clock::now();
@@ -66,7 +71,8 @@ int bench_command(const BenchArgs& args) {
     std::printf("particles        %s fluid, %s boundary\n", grouped(sim->fluid_count()).c_str(),
                 grouped(sim->boundary_count()).c_str());
     std::printf("threads          %d\n", jobs->thread_count());
-    std::printf("steps            %d after %d warm-up steps (t = %.4g s)\n", args.steps, args.warmup, sim->time());
+    std::printf("steps            %d after %d warm-up steps (t = %.4g s to %.4g s)\n", args.steps, warmup_steps, t_start,
+                sim->time());
     std::printf("wall time        %.4f s\n", wall);
     std::printf("particle-steps/s %.4g\n", rate);
     std::printf("ns/particle-step %.2f\n", ns);
@@ -85,7 +91,8 @@ int bench_command(const BenchArgs& args) {
         j["particles"] = sim->fluid_count();
         j["boundary_particles"] = sim->boundary_count();
         j["steps"] = args.steps;
-        j["warmup"] = args.warmup;
+        j["warmup"] = warmup_steps;
+        j["time_start"] = t_start;
         j["wall_seconds"] = wall;
         j["particle_steps_per_second"] = rate;
         j["ns_per_particle_step"] = ns;

@@ -31,6 +31,7 @@ struct BenchArgs {
     std::vector<std::string> sets;     ///< --set KEY=VALUE overrides.
     int steps = 200;                   ///< Timed steps.
     int warmup = 20;                   ///< Untimed steps first.
+    double warmup_time = 0.0;          ///< Then untimed steps until the simulated time reaches this (s).
     int threads = 0;                   ///< 0: hardware threads.
     bool json = false;                 ///< Also print one JSON object as the last line.
 };

@@ -45,6 +45,10 @@ int main(int argc, char** argv) {
         ->allow_extra_args(false);
     bench_cmd->add_option("--steps", bench.steps, "Timed steps")->check(CLI::Range(1, 100000000));
     bench_cmd->add_option("--warmup", bench.warmup, "Untimed steps before timing")->check(CLI::Range(0, 100000000));
+    bench_cmd->add_option("--warmup-time", bench.warmup_time,
+                          "Then untimed steps until the simulated time reaches this (s), e.g. to time a flow past "
+                          "its start-up")
+        ->check(CLI::Range(0.0, 1e6));
     bench_cmd->add_option("--threads", bench.threads, "Worker threads (default: all hardware threads)")
         ->check(CLI::Range(1, 1024));
     bench_cmd->add_flag("--json", bench.json, "Also print the results as one JSON object on the last line");

@@ -15,3 +15,12 @@ assert j["particles"] == 200 and j["steps"] == 5 and j["threads"] == 1 and j["di
 assert j["solver"] == "dfsph", j  # the solver named by the scene (the default)
 print("OK", j)
 '
+# --warmup-time: untimed steps until the simulated time reaches it, counted in "warmup"; the timed steps
+# start there ("time_start").
+"$rivulet" bench dam_break_2d --set particle_spacing=0.0146 --steps 3 --warmup 1 --warmup-time 0.05 --threads 1 --json | tail -1 |
+/usr/bin/python3 -c '
+import json, sys
+j = json.load(sys.stdin)
+assert j["time_start"] >= 0.05 and j["warmup"] > 1 and j["steps"] == 3, j
+print("OK", j["warmup"], j["time_start"])
+'
