@@ -36,6 +36,36 @@ void gather(JobSystem& jobs, std::vector<T>& v, const std::vector<uint32_t>& ord
     v.swap(scratch);
 }
 
+// The bits of a 4-byte value as a float and back (no conversion), to keep entries of any 4-byte type in
+// float storage: through a float store, not a byte store, which the compiler would have to assume changes
+// every other value in memory (and reload them all).
+template <class T>
+float float_bits(T v) {
+    static_assert(sizeof(T) == 4, "4-byte values");
+    float f;
+    std::memcpy(&f, &v, 4);
+    return f;
+}
+template <class T>
+T from_float_bits(float f) {
+    T v;
+    std::memcpy(&v, &f, 4);
+    return v;
+}
+
+// The same as gather() for an attribute of 4-byte entries, through the floats of a scratch array of
+// vectors (at least one float per entry): gathered into it, then copied back.
+template <class T, int D>
+void gather_through(JobSystem& jobs, std::vector<T>& v, const std::vector<uint32_t>& order, std::vector<Vec<D>>& scratch) {
+    const size_t n = v.size();
+    scratch.resize(std::max(scratch.size(), n));
+    float* out = reinterpret_cast<float*>(scratch.data());
+    parallel_for(jobs, n, 4 * kGrain, [&](size_t b, size_t e) {
+        for (size_t k = b; k < e; ++k) out[k] = float_bits(v[order[k]]);
+    });
+    parallel_for(jobs, n, 4 * kGrain, [&](size_t b, size_t e) { std::memcpy(v.data() + b, out + b, 4 * (e - b)); });
+}
+
 }  // namespace
 
 template <int D>
@@ -314,19 +344,22 @@ void World<D>::compute_boundary_density() {
 template <int D>
 void World<D>::sort_particles() {
     list_valid_ = false;
-    // Cell keys in parallel (the arithmetic of the sort), then the serial counting sort.
-    keys_.resize(fluid.size());
-    parallel_for(*jobs, fluid.size(), 4 * kGrain, [&](size_t b, size_t e) {
-        for (size_t i = b; i < e; ++i) keys_[i] = grid.cell_of(fluid.x[i]);
+    // Cell keys in parallel (the arithmetic of the sort) into the scratch array's bytes, then the serial
+    // counting sort; then every attribute through the same scratch array.
+    const size_t n = fluid.size();
+    scratch_.resize(n);
+    float* keys = reinterpret_cast<float*>(scratch_.data());
+    parallel_for(*jobs, n, 4 * kGrain, [&](size_t b, size_t e) {
+        for (size_t i = b; i < e; ++i) keys[i] = float_bits(grid.cell_of(fluid.x[i]));
     });
-    grid.sort_by_keys(keys_, order_);
-    gather(*jobs, fluid.x, order_, scratch_vec_);
-    gather(*jobs, fluid.v, order_, scratch_vec_);
-    gather(*jobs, fluid.a, order_, scratch_vec_);
-    gather(*jobs, fluid.rho, order_, scratch_float_);
-    gather(*jobs, fluid.p, order_, scratch_float_);
-    gather(*jobs, fluid.id, order_, scratch_id_);
-    for (auto& attr : extra_) gather(*jobs, attr, order_, scratch_float_);
+    grid.sort_by_keys(n, [&](size_t i) { return from_float_bits<uint32_t>(keys[i]); }, order_);
+    gather(*jobs, fluid.x, order_, scratch_);
+    gather(*jobs, fluid.v, order_, scratch_);
+    gather(*jobs, fluid.a, order_, scratch_);
+    gather_through(*jobs, fluid.rho, order_, scratch_);
+    gather_through(*jobs, fluid.p, order_, scratch_);
+    gather_through(*jobs, fluid.id, order_, scratch_);
+    for (auto& attr : extra_) gather_through(*jobs, attr, order_, scratch_);
 }
 
 template <int D>
@@ -631,11 +664,11 @@ void World<D>::compute_non_pressure_accelerations() {
 template <int D>
 void World<D>::add_pressure_accelerations() {
     const float m = c.mass, rho0 = c.rest_density;
-    // p/rho^2 once per particle (fluid in scratch_float_, boundary in boundary_pressure_term_) instead of
-    // once per pair: the same expressions, so the same values.
+    // p/rho^2 once per particle (fluid in the scratch array's first n floats, boundary in
+    // boundary_pressure_term_) instead of once per pair: the same expressions, so the same values.
     const size_t n = fluid.size();
-    std::vector<float>& term = scratch_float_;
-    term.resize(n);
+    scratch_.resize(n);
+    float* term = reinterpret_cast<float*>(scratch_.data());
     boundary_pressure_term_.resize(boundary.size());
     parallel_for(*jobs, n, 4 * kGrain, [&](size_t b, size_t e) {
         for (size_t i = b; i < e; ++i) term[i] = fluid.p[i] / (fluid.rho[i] * fluid.rho[i]);
@@ -662,7 +695,7 @@ void World<D>::add_pressure_accelerations() {
             f32x4 acc[D];
             for (int d = 0; d < D; ++d) acc[d] = splat4(0.0f);
             for_each_listed_fluid_pair4(i, [&](const uint32_t* j, const f32x4 (&dx)[D], f32x4 F) {
-                const f32x4 w = fluid_scale * F * (pi_term + gather4(term.data(), j));
+                const f32x4 w = fluid_scale * F * (pi_term + gather4(term, j));
                 for (int d = 0; d < D; ++d) acc[d] += dx[d] * w;
             });
             for_each_listed_boundary_pair4(i, [&](const uint32_t* k, const f32x4 (&dx)[D], f32x4 F) {
@@ -846,8 +879,7 @@ size_t World<D>::memory_bytes() const {
                    bytes_of(fluid.id) + bytes_of(boundary.x) + bytes_of(boundary.volume) + bytes_of(boundary.rest_fluid_part) + bytes_of(boundary.gain) + bytes_of(boundary.hydrostatic_offset) +
                    bytes_of(boundary.rho) + bytes_of(boundary.p) +
                    grid.memory_bytes() +
-                   boundary.grid.memory_bytes() + boundary.soa.memory_bytes() + fluid_soa_.memory_bytes() + bytes_of(xsph_dv) + bytes_of(order_) + bytes_of(keys_) +
-                   bytes_of(scratch_vec_) + bytes_of(scratch_float_) + bytes_of(scratch_id_);
+                   boundary.grid.memory_bytes() + boundary.soa.memory_bytes() + fluid_soa_.memory_bytes() + bytes_of(xsph_dv) + bytes_of(order_) + bytes_of(scratch_);
     for (const auto& attr : extra_) total += bytes_of(attr);
     for (const auto& list : list_chunks_) total += list.memory_bytes();
     for (const auto& list : boundary_list_chunks_) total += list.memory_bytes();

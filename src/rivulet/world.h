@@ -428,10 +428,12 @@ private:
     bool factors_stored_ = false;  // ... kept in list_g_ / boundary_list_f_ (solver.cache_gradients)
     bool list_valid_ = false;
     std::vector<float> boundary_pressure_term_;  // s_b p_b / rho_b^2 of the pressure pass (m^5/(kg s^2))
-    std::vector<uint32_t> order_, keys_;
-    std::vector<Vec<D>> scratch_vec_;
-    std::vector<float> scratch_float_;
-    std::vector<uint32_t> scratch_id_;
+    std::vector<uint32_t> order_;  // old index of each particle in cell order (sort_particles)
+    // The one scratch array, an entry per particle: the cell keys of sort_particles() (in the entries'
+    // first bytes), then each attribute it gathers (swapped with the Vec<D> ones, copied back for the 4-B
+    // ones), and p/rho^2 in add_pressure_accelerations(). 12 B per 3D particle instead of 24 for a key,
+    // vector, float and id scratch array each.
+    std::vector<Vec<D>> scratch_;
 };
 
 extern template class World<2>;

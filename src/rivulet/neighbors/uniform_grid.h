@@ -73,13 +73,17 @@ public:
     /// The counting sort of sort() for cell keys computed beforehand (keys[i] = cell_of(x_i), e.g. in
     /// parallel): fills `order` and the cell ranges.
     void sort_by_keys(const std::vector<uint32_t>& keys, std::vector<uint32_t>& order) {
-        const size_t n = keys.size();
+        sort_by_keys(keys.size(), [&](size_t i) { return keys[i]; }, order);
+    }
+    /// The same for n keys read as key(i) (e.g. from scratch memory of another type).
+    template <class Key>
+    void sort_by_keys(size_t n, Key&& key, std::vector<uint32_t>& order) {
         order.resize(n);
         std::fill(cell_start_.begin(), cell_start_.end(), 0u);
-        for (size_t i = 0; i < n; ++i) ++cell_start_[keys[i] + 1];
+        for (size_t i = 0; i < n; ++i) ++cell_start_[key(i) + 1];
         for (size_t c = 1; c < cell_start_.size(); ++c) cell_start_[c] += cell_start_[c - 1];
         // Scatter using cell_start_ as running cursors, then shift the cursors back into starts.
-        for (size_t i = 0; i < n; ++i) order[cell_start_[keys[i]]++] = static_cast<uint32_t>(i);
+        for (size_t i = 0; i < n; ++i) order[cell_start_[key(i)]++] = static_cast<uint32_t>(i);
         for (size_t c = cell_start_.size() - 1; c > 0; --c) cell_start_[c] = cell_start_[c - 1];
         cell_start_[0] = 0;
     }
