@@ -73,6 +73,7 @@ public:
         if (def.solver.name != old_solver) {
             solver_.reset();
             world_.clear_attributes();
+            world_.use_wall_density(false);  // the new solver turns it on if its walls need it
             solver_ = make_solver<D>(*find_solver(def.solver.name), world_);
         }
     }

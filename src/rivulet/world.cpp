@@ -75,8 +75,7 @@ World<D>::World(const SimulationDef& d, JobSystem& j) : def(d), jobs(&j) {
     configure(def);
     sort_particles();
     compute_density();
-    compute_boundary_density();
-    apply_eos(true);
+    apply_eos();
 }
 
 // Number of boundary layers: enough to fill the kernel support behind a wall.
@@ -279,6 +278,28 @@ void World<D>::compute_boundary_volumes() {
             boundary.volume[b] = 1.0f / sum;
         }
     });
+    if (wall_density_) compute_wall_rest_parts(virtual_fluid, virtual_is_solid, virtual_grid);
+}
+
+template <int D>
+void World<D>::use_wall_density(bool on) {
+    wall_density_ = on;
+    if (!on) {
+        for (std::vector<float>* a : {&boundary.rest_fluid_part, &boundary.gain, &boundary.hydrostatic_offset, &boundary.rho, &boundary.p})
+            std::vector<float>().swap(*a);
+        return;
+    }
+    std::vector<Vec<D>> virtual_fluid;
+    std::vector<char> virtual_is_solid;
+    UniformGrid<D> virtual_grid;
+    build_virtual_band(virtual_fluid, virtual_is_solid, virtual_grid);
+    compute_wall_rest_parts(virtual_fluid, virtual_is_solid, virtual_grid);
+}
+
+template <int D>
+void World<D>::compute_wall_rest_parts(const std::vector<Vec<D>>& virtual_fluid, const std::vector<char>& virtual_is_solid,
+                                       const UniformGrid<D>& virtual_grid) {
+    const Kernel<D>& W = c.kernel;
     // Rest fluid part of each boundary particle's density, from the virtual rest-lattice fluid.
     boundary.rest_fluid_part.assign(boundary.size(), 0.0f);
     boundary.gain.assign(boundary.size(), 0.0f);
@@ -313,6 +334,7 @@ void World<D>::compute_boundary_volumes() {
 
 template <int D>
 void World<D>::compute_boundary_density() {
+    if (!wall_density_) use_wall_density(true);
     const KernelTable<D>& T = c.kernel_table;
     const float m = c.mass, H2 = c.H * c.H;
     // The vectorised test on the per-axis positions when compute_density() has refreshed them for the
@@ -542,6 +564,7 @@ void World<D>::apply_eos(bool with_boundary) {
         for (size_t i = b; i < e; ++i) fluid.p[i] = c.eos.pressure(fluid.rho[i]);
     });
     if (!with_boundary) return;
+    if (!wall_density_) use_wall_density(true);
     parallel_for(*jobs, boundary.size(), 4 * kGrain, [&](size_t b0, size_t b1) {
         for (size_t b = b0; b < b1; ++b)
             boundary.p[b] = boundary.rho[b] > c.rest_density ? std::max(0.0f, c.eos.pressure(boundary.rho[b])) : 0.0f;

@@ -42,7 +42,9 @@ struct FluidParticles {
 /// Largest gain s_b of a boundary particle's density response (see BoundaryParticles::gain).
 constexpr float kMaxBoundaryGain = 4.0f;
 
-/// Static boundary particles (walls and obstacles), sorted into their own grid once.
+/// Static boundary particles (walls and obstacles), sorted into their own grid once. The last five arrays
+/// are the walls' own density and pressure, for a solver whose walls push with a pressure of their own
+/// (WCSPH): empty unless World::use_wall_density() is on.
 template <int D>
 struct BoundaryParticles {
     std::vector<Vec<D>> x;       ///< Position (m).
@@ -114,9 +116,16 @@ public:
     /// which sweep the lists 10 to 50 times per step, ask for it.
     void compute_density(bool cache_gradient_factors = false);
     /// Boundary particle densities rho_b = rho0 sum_b' V_b' W_bb' + sum_j m_j W_bj (for WCSPH's walls);
-    /// fastest right after compute_density().
+    /// fastest right after compute_density(). Turns use_wall_density() on if it is off.
     void compute_boundary_density();
-    /// p_i from the equation of state (and p_b >= 0 for boundary particles when `boundary` is set).
+    /// Allocates and fills (on) or frees (off) the boundary particles' density arrays (rest_fluid_part,
+    /// gain, hydrostatic_offset, rho, p: 20 B per boundary particle) that compute_boundary_density() and
+    /// apply_eos(true) use. A solver whose walls push with their own pressure turns it on when it is made
+    /// (it rebuilds the virtual rest-lattice band once); configure() then refreshes the arrays with the
+    /// boundary volumes. Off at construction.
+    void use_wall_density(bool on);
+    /// p_i from the equation of state (and p_b >= 0 for boundary particles when `boundary` is set, which
+    /// turns use_wall_density() on if it is off).
     void apply_eos(bool boundary = false);
     /// a_i = gravity + viscosity (+ boundary viscosity); fills xsph_dv when XSPH is on; then the user force.
     void compute_non_pressure_accelerations();
@@ -408,6 +417,9 @@ private:
     void sample_boundary(std::vector<Vec<D>>& kept, std::vector<Vec<D>>& solid) const;
     void build_virtual_band(std::vector<Vec<D>>& virtual_fluid, std::vector<char>& is_solid, UniformGrid<D>& vgrid) const;
     void compute_boundary_volumes();
+    void compute_wall_rest_parts(const std::vector<Vec<D>>& virtual_fluid, const std::vector<char>& virtual_is_solid,
+                                 const UniformGrid<D>& virtual_grid);
+    bool wall_density_ = false;  // see use_wall_density()
     std::vector<std::vector<float>> extra_;
     // Fluid neighbour lists: one buffer of neighbour indices per kGrain chunk (filled in parallel without
     // atomics, capacity kept from step to step) and, per particle, the end of its entries in its chunk's

@@ -32,7 +32,10 @@ public:
 };
 
 template <int D>
-std::unique_ptr<PressureSolver<D>> make(World<D>&) { return std::make_unique<Wcsph<D>>(); }
+std::unique_ptr<PressureSolver<D>> make(World<D>& w) {
+    w.use_wall_density(true);  // the walls' own density and pressure (World::compute_boundary_density)
+    return std::make_unique<Wcsph<D>>();
+}
 
 }  // namespace
 
