@@ -42,7 +42,7 @@ struct Fixture {
         world->sort_particles();
         world->compute_density();
         world->compute_boundary_density();
-        world->apply_eos(true);
+        world->apply_eos();
         world->compute_non_pressure_accelerations();
     }
 };

@@ -91,6 +91,36 @@ TEST(Simulation, RejectsUnknownSolver) {
     }
 }
 
+TEST(Simulation, SwitchingSolversRemakesTheWallDensity) {
+    // WCSPH's walls carry a density of their own (World::use_wall_density), which a switch to another solver
+    // frees and a switch back remakes: WCSPH -> DFSPH -> WCSPH without a step in between must continue
+    // exactly as WCSPH alone, and so must a run that re-applies its definition (configure() refreshes them).
+    const SimulationDef wcsph = small_dam_break(3);
+    SimulationDef dfsph = wcsph;
+    dfsph.solver.name = "dfsph";
+    Simulation alone(wcsph), switched(wcsph), updated(wcsph);
+    for (int i = 0; i < 5; ++i) {
+        ASSERT_TRUE(alone.step().ok);
+        ASSERT_TRUE(switched.step().ok);
+        ASSERT_TRUE(updated.step().ok);
+    }
+    const size_t with_walls = switched.memory_bytes();
+    switched.update(dfsph);
+    EXPECT_LT(switched.memory_bytes(), with_walls);  // DFSPH's own arrays are allocated at its first step
+    switched.update(wcsph);
+    updated.update(wcsph);
+    for (int i = 0; i < 20; ++i) {
+        ASSERT_TRUE(alone.step().ok);
+        ASSERT_TRUE(switched.step().ok);
+        ASSERT_TRUE(updated.step().ok);
+    }
+    const size_t n = alone.fluid_count() * 3;
+    for (size_t k = 0; k < n; ++k) {
+        ASSERT_EQ(alone.positions()[k], switched.positions()[k]) << "float " << k;
+        ASSERT_EQ(alone.positions()[k], updated.positions()[k]) << "float " << k;
+    }
+}
+
 TEST(Simulation, AdvanceToLandsOnTheRequestedTime) {
     Simulation sim(small_dam_break(2));
     ASSERT_TRUE(sim.advance_to(0.01).ok);

@@ -285,7 +285,7 @@ template <int D>
 void World<D>::use_wall_density(bool on) {
     wall_density_ = on;
     if (!on) {
-        for (std::vector<float>* a : {&boundary.rest_fluid_part, &boundary.gain, &boundary.hydrostatic_offset, &boundary.rho, &boundary.p})
+        for (std::vector<float>* a : {&boundary.rest_fluid_part, &boundary.gain, &boundary.hydrostatic_offset, &boundary.pressure_term})
             std::vector<float>().swap(*a);
         return;
     }
@@ -304,8 +304,7 @@ void World<D>::compute_wall_rest_parts(const std::vector<Vec<D>>& virtual_fluid,
     boundary.rest_fluid_part.assign(boundary.size(), 0.0f);
     boundary.gain.assign(boundary.size(), 0.0f);
     boundary.hydrostatic_offset.assign(boundary.size(), 0.0f);
-    boundary.rho.assign(boundary.size(), c.rest_density);
-    boundary.p.assign(boundary.size(), 0.0f);
+    boundary.pressure_term.assign(boundary.size(), 0.0f);
     parallel_for(*jobs, boundary.size(), kGrain, [&](size_t b0, size_t b1) {
         const float H2 = c.H * c.H;
         for (size_t b = b0; b < b1; ++b) {
@@ -340,6 +339,11 @@ void World<D>::compute_boundary_density() {
     // The vectorised test on the per-axis positions when compute_density() has refreshed them for the
     // current positions (the usual order of a step), else the plain grid query.
     const bool soa_current = list_valid_;
+    // p_b = max(EoS(rho_b), 0) where rho_b > rho0, else 0, and the pressure pass's s_b p_b / rho_b^2.
+    auto store = [&](size_t b, float rho) {
+        const float p = rho > c.rest_density ? std::max(0.0f, c.eos.pressure(rho)) : 0.0f;
+        boundary.pressure_term[b] = p > 0.0f ? boundary.gain[b] * p / (rho * rho) : 0.0f;
+    };
     parallel_for(*jobs, boundary.size(), kGrain, [&](size_t b0, size_t b1) {
         for (size_t b = b0; b < b1; ++b) {
             float sum = 0.0f;
@@ -348,7 +352,7 @@ void World<D>::compute_boundary_density() {
                 // No fluid particle listed this wall particle: none is within H (the test is symmetric to
                 // the bit), so its sum is 0 without a grid query. Most wall particles of a tank are dry.
                 if (!boundary_wet_[b]) {
-                    boundary.rho[b] = c.rest_density - boundary.gain[b] * boundary.rest_fluid_part[b] + boundary.hydrostatic_offset[b];
+                    store(b, c.rest_density - boundary.gain[b] * boundary.rest_fluid_part[b] + boundary.hydrostatic_offset[b]);
                     continue;
                 }
                 grid.for_each_range(xb, [&](uint32_t rb, uint32_t re) {
@@ -357,8 +361,8 @@ void World<D>::compute_boundary_density() {
             } else {
                 for_each_fluid_neighbor(xb, [&](uint32_t, const Vec<D>&, float r2) { sum += T.value(r2); });
             }
-            boundary.rho[b] = c.rest_density + boundary.gain[b] * (m * sum - boundary.rest_fluid_part[b]) +
-                              boundary.hydrostatic_offset[b];
+            store(b, c.rest_density + boundary.gain[b] * (m * sum - boundary.rest_fluid_part[b]) +
+                         boundary.hydrostatic_offset[b]);
         }
     });
 }
@@ -559,15 +563,9 @@ void World<D>::compute_density(bool cache_gradient_factors) {
 }
 
 template <int D>
-void World<D>::apply_eos(bool with_boundary) {
+void World<D>::apply_eos() {
     parallel_for(*jobs, fluid.size(), 4 * kGrain, [&](size_t b, size_t e) {
         for (size_t i = b; i < e; ++i) fluid.p[i] = c.eos.pressure(fluid.rho[i]);
-    });
-    if (!with_boundary) return;
-    if (!wall_density_) use_wall_density(true);
-    parallel_for(*jobs, boundary.size(), 4 * kGrain, [&](size_t b0, size_t b1) {
-        for (size_t b = b0; b < b1; ++b)
-            boundary.p[b] = boundary.rho[b] > c.rest_density ? std::max(0.0f, c.eos.pressure(boundary.rho[b])) : 0.0f;
     });
 }
 
@@ -688,19 +686,14 @@ template <int D>
 void World<D>::add_pressure_accelerations() {
     const float m = c.mass, rho0 = c.rest_density;
     // p/rho^2 once per particle (fluid in the scratch array's first n floats, boundary in
-    // boundary_pressure_term_) instead of once per pair: the same expressions, so the same values.
+    // BoundaryParticles::pressure_term) instead of once per pair: the same expressions, so the same values.
     const size_t n = fluid.size();
     scratch_.resize(n);
     float* term = reinterpret_cast<float*>(scratch_.data());
-    boundary_pressure_term_.resize(boundary.size());
     parallel_for(*jobs, n, 4 * kGrain, [&](size_t b, size_t e) {
         for (size_t i = b; i < e; ++i) term[i] = fluid.p[i] / (fluid.rho[i] * fluid.rho[i]);
     });
-    parallel_for(*jobs, boundary.size(), 4 * kGrain, [&](size_t b0, size_t b1) {
-        for (size_t k = b0; k < b1; ++k)
-            boundary_pressure_term_[k] =
-                boundary.p[k] > 0.0f ? boundary.gain[k] * boundary.p[k] / (boundary.rho[k] * boundary.rho[k]) : 0.0f;
-    });
+    if (!wall_density_) compute_boundary_density();
     // Monaghan (1992) symmetric form: a_i = -sum_j m_j (p_i/rho_i^2 + p_j/rho_j^2) grad W_ij.
     // Boundary: the symmetric pair force with the boundary particle's own pressure,
     //   a_i -= sum_b rho0 V_b (p_i/rho_i^2 + s_b p_b/rho_b^2) grad W_ib,
@@ -723,7 +716,7 @@ void World<D>::add_pressure_accelerations() {
             });
             for_each_listed_boundary_pair4(i, [&](const uint32_t* k, const f32x4 (&dx)[D], f32x4 F) {
                 const f32x4 w = wall_scale * gather4(boundary.volume.data(), k) * F *
-                                (pi_term + gather4(boundary_pressure_term_.data(), k));
+                                (pi_term + gather4(boundary.pressure_term.data(), k));
                 for (int d = 0; d < D; ++d) acc[d] += dx[d] * w;
             });
             Vec<D> ai = fluid.a[i];
@@ -900,7 +893,7 @@ template <int D>
 size_t World<D>::memory_bytes() const {
     size_t total = bytes_of(fluid.x) + bytes_of(fluid.v) + bytes_of(fluid.a) + bytes_of(fluid.rho) + bytes_of(fluid.p) +
                    bytes_of(fluid.id) + bytes_of(boundary.x) + bytes_of(boundary.volume) + bytes_of(boundary.rest_fluid_part) + bytes_of(boundary.gain) + bytes_of(boundary.hydrostatic_offset) +
-                   bytes_of(boundary.rho) + bytes_of(boundary.p) +
+                   bytes_of(boundary.pressure_term) +
                    grid.memory_bytes() +
                    boundary.grid.memory_bytes() + boundary.soa.memory_bytes() + fluid_soa_.memory_bytes() + bytes_of(xsph_dv) + bytes_of(order_) + bytes_of(scratch_);
     for (const auto& attr : extra_) total += bytes_of(attr);
@@ -913,7 +906,7 @@ size_t World<D>::memory_bytes() const {
     }
     total += bytes_of(boundary_list_f_);
     total += bytes_of(boundary_list_chunks_) + bytes_of(boundary_list_end_) + bytes_of(boundary_wet_);
-    total += bytes_of(list_chunks_) + bytes_of(list_end_) + bytes_of(boundary_pressure_term_);
+    total += bytes_of(list_chunks_) + bytes_of(list_end_);
     total += bytes_of(surface_normals);
     return total;
 }

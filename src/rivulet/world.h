@@ -42,8 +42,8 @@ struct FluidParticles {
 /// Largest gain s_b of a boundary particle's density response (see BoundaryParticles::gain).
 constexpr float kMaxBoundaryGain = 4.0f;
 
-/// Static boundary particles (walls and obstacles), sorted into their own grid once. The last five arrays
-/// are the walls' own density and pressure, for a solver whose walls push with a pressure of their own
+/// Static boundary particles (walls and obstacles), sorted into their own grid once. The last four arrays
+/// are for the walls' own density and pressure, for a solver whose walls push with a pressure of their own
 /// (WCSPH): empty unless World::use_wall_density() is on.
 template <int D>
 struct BoundaryParticles {
@@ -61,10 +61,11 @@ struct BoundaryParticles {
     /// holds the fluid at its hydrostatic pressure, as the pressure extrapolation of Adami et al. (2012)
     /// does, while the wall force stays the gradient of an energy.
     std::vector<float> hydrostatic_offset;
-    /// Boundary particle density (kg/m^3): rho0 + s_b (sum_j m W_bj - rest_fluid_part) + hydrostatic_offset.
-    std::vector<float> rho;
-    /// Boundary particle pressure (Pa) from the equation of state, never negative.
-    std::vector<float> p;
+    /// s_b p_b / rho_b^2 (m^5/(kg s^2) in 3D): the boundary particle's own term of the pressure force, from
+    /// its density rho_b = rho0 + s_b (sum_j m W_bj - rest_fluid_part) + hydrostatic_offset (kg/m^3) and its
+    /// pressure p_b = max(EoS(rho_b), 0) where rho_b > rho0, else 0 (World::compute_boundary_density(),
+    /// which keeps neither rho_b nor p_b).
+    std::vector<float> pressure_term;
     size_t size() const { return x.size(); }
 };
 
@@ -115,22 +116,22 @@ public:
     /// solver.cache_gradients (the default), else recomputed exactly at each visit. The iterative solvers,
     /// which sweep the lists 10 to 50 times per step, ask for it.
     void compute_density(bool cache_gradient_factors = false);
-    /// Boundary particle densities rho_b = rho0 sum_b' V_b' W_bb' + sum_j m_j W_bj (for WCSPH's walls);
-    /// fastest right after compute_density(). Turns use_wall_density() on if it is off.
+    /// The boundary particles' terms of the pressure force, BoundaryParticles::pressure_term (for WCSPH's
+    /// walls), from their densities rho_b and the equation of state; fastest right after
+    /// compute_density(). Turns use_wall_density() on if it is off.
     void compute_boundary_density();
     /// Allocates and fills (on) or frees (off) the boundary particles' density arrays (rest_fluid_part,
-    /// gain, hydrostatic_offset, rho, p: 20 B per boundary particle) that compute_boundary_density() and
-    /// apply_eos(true) use. A solver whose walls push with their own pressure turns it on when it is made
-    /// (it rebuilds the virtual rest-lattice band once); configure() then refreshes the arrays with the
-    /// boundary volumes. Off at construction.
+    /// gain, hydrostatic_offset, pressure_term: 16 B per boundary particle) that compute_boundary_density()
+    /// uses. A solver whose walls push with their own pressure turns it on when it is made (it rebuilds the
+    /// virtual rest-lattice band once); configure() then refreshes the arrays with the boundary volumes.
+    /// Off at construction.
     void use_wall_density(bool on);
-    /// p_i from the equation of state (and p_b >= 0 for boundary particles when `boundary` is set, which
-    /// turns use_wall_density() on if it is off).
-    void apply_eos(bool boundary = false);
+    /// p_i from the equation of state, for fluid particles.
+    void apply_eos();
     /// a_i = gravity + viscosity (+ boundary viscosity); fills xsph_dv when XSPH is on; then the user force.
     void compute_non_pressure_accelerations();
     /// a_i += symmetric pressure force (Monaghan) from fluid and boundary particles. Boundary particles carry
-    /// their own density and pressure (compute_boundary_density, apply_eos(true)), so walls take part in an
+    /// their own density and pressure (compute_boundary_density), so walls take part in an
     /// energy-conserving pair force (a dynamic boundary after Crespo et al. 2007, with Akinci et al. 2012
     /// volumes as masses rho0 V_b, and a density that responds to the fluid's compression like fluid).
     void add_pressure_accelerations();
@@ -439,7 +440,6 @@ private:
     bool exact_factors_ = false;   // the lists come with the exact F (kept or recomputed)
     bool factors_stored_ = false;  // ... kept in list_g_ / boundary_list_f_ (solver.cache_gradients)
     bool list_valid_ = false;
-    std::vector<float> boundary_pressure_term_;  // s_b p_b / rho_b^2 of the pressure pass (m^5/(kg s^2))
     std::vector<uint32_t> order_;  // old index of each particle in cell order (sort_particles)
     // The one scratch array, an entry per particle: the cell keys of sort_particles() (in the entries'
     // first bytes), then each attribute it gathers (swapped with the Vec<D> ones, copied back for the 4-B

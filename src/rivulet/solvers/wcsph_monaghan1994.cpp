@@ -24,7 +24,7 @@ public:
             return step_failure(w, blew_up);
         }
         w.compute_boundary_density();
-        w.apply_eos(true);
+        w.apply_eos();
         w.compute_non_pressure_accelerations();
         w.add_pressure_accelerations();
         return finish_step(w, w.c.eos.speed_of_sound, dt_cap);
