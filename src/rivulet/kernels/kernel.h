@@ -40,6 +40,10 @@ public:
         }
         inv_H_ = 1.0f / H_;
         W0_ = value(0.0f);
+        const float dq = 2.0f * inv_H_;
+        factor_inner_ = sigma_ * dq * dq;
+        factor_outer_ = -sigma_ * dq * 0.75f;
+        factor_wendland_ = -sigma_ * inv_H_ * inv_H_ * 20.0f;
     }
 
     /// Support radius H (m): W(r) = 0 for r >= H.
@@ -93,20 +97,19 @@ public:
         f32x4 w, f;
         if (type_ == KernelType::cubic_spline) {
             const f32x4 q = s + s;
-            const float dq = 2.0f * inv_H_;
             const f32x4 t = splat4(2.0f) - q;
             const i32x4 inner = q < one;
             const f32x4 w_in = sigma * (one - splat4(1.5f) * q * q + splat4(0.75f) * q * q * q);
-            const f32x4 f_in = splat4(sigma_ * dq * dq) * (splat4(-3.0f) + splat4(2.25f) * q);
+            const f32x4 f_in = splat4(factor_inner_) * (splat4(-3.0f) + splat4(2.25f) * q);
             const f32x4 w_out = sigma * splat4(0.25f) * t * t * t;
-            const f32x4 f_out = splat4(-sigma_ * dq * 0.75f) * t * t / r;
+            const f32x4 f_out = splat4(factor_outer_) * t * t / r;
             w = select4(inner, w_in, w_out);
             f = select4(inner, f_in, f_out);
         } else {
             const f32x4 t = one - s;
             const f32x4 t2 = t * t;
             w = sigma * t2 * t2 * (one + splat4(4.0f) * s);
-            f = splat4(-sigma_ * inv_H_ * inv_H_ * 20.0f) * t2 * t;
+            f = splat4(factor_wendland_) * t2 * t;
         }
         factor = select4(inside, f, zero);
         return select4(inside, w, zero);
@@ -123,6 +126,9 @@ private:
     float inv_H_ = 1.0f;
     float sigma_ = 0.0f;
     float W0_ = 0.0f;
+    // The constant factors of F = W'(r)/r in value_and_factor4 (the spline's inner piece, (sigma / h) / h;
+    // its outer piece, -0.75 sigma / h; Wendland's, -20 sigma / H^2), made once instead of per call.
+    float factor_inner_ = 0.0f, factor_outer_ = 0.0f, factor_wendland_ = 0.0f;
 };
 
 }  // namespace rivulet
