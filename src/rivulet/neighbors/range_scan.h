@@ -53,18 +53,21 @@ struct GroupTest4 {
             centre[a] = splat4(xi[a]);
         }
     }
-    /// Bit k set where candidate j + k is below e and within r2_max; r2 gets the four squared distances.
-    unsigned hits(uint32_t j, uint32_t e, f32x4& r2) const {
-        f32x4 d = centre[0] - load4(xs[0] + j);
+    /// Bit k set where candidate j + k is within r2_max (all four lanes tested); r2 gets the four squared
+    /// distances. The offsets are x_j - x_i, the negated x_i - x_j to the bit, so r2 is the same (the
+    /// candidate's load is then the subtraction's first operand: one register copy less per axis).
+    unsigned hits4(uint32_t j, f32x4& r2) const {
+        f32x4 d = load4(xs[0] + j) - centre[0];
         r2 = d * d;
         for (int a = 1; a < D; ++a) {
-            d = centre[a] - load4(xs[a] + j);
+            d = load4(xs[a] + j) - centre[a];
             r2 += d * d;
         }
-        unsigned h = lane_mask(r2 < limit);
-        if (e - j < 4) h &= (1u << (e - j)) - 1u;  // the lanes past e are later particles or padding
-        return h;
+        return lane_mask(r2 < limit);
     }
+    /// hits4 with the lanes at and past e masked off (e - j in [1, 4]): the lanes past e are later
+    /// particles or padding.
+    unsigned hits_tail(uint32_t j, uint32_t e, f32x4& r2) const { return hits4(j, r2) & ((1u << (e - j)) - 1u); }
 };
 
 /// The distance test four candidates at a time, for a vectorised use of the hits: f(j, r2, hits) for
@@ -78,7 +81,8 @@ inline void scan_range4(const SoaPositions<D>& p, uint32_t b, uint32_t e, const 
     const GroupTest4<D> test(p, xi, r2_max);
     for (uint32_t j = b; j < e; j += 4) {
         f32x4 r2;
-        const unsigned hits = test.hits(j, e, r2);
+        // One loop with the tail test per group: a separate last group would inline f twice.
+        const unsigned hits = e - j < 4 ? test.hits_tail(j, e, r2) : test.hits4(j, r2);
         if (hits) f(j, r2, hits);
     }
 }
@@ -107,17 +111,22 @@ inline constexpr PackedLanes kPackedLanes{};
 template <int D>
 inline uint32_t list_hits(const SoaPositions<D>& p, uint32_t b, uint32_t e, const Vec<D>& xi, float r2_max, uint32_t* out) {
     const GroupTest4<D> test(p, xi, r2_max);
-    uint32_t count = 0;
-    for (uint32_t j = b; j < e; j += 4) {
-        f32x4 r2;
-        const unsigned hits = test.hits(j, e, r2);
+    uint32_t* o = out;
+    u32x4 index = u32x4{b, b, b, b};  // j in every lane (the table adds the lane offset)
+    const u32x4 step = u32x4{4, 4, 4, 4};
+    auto store = [&](unsigned hits) {
         u32x4 lanes;
         std::memcpy(&lanes, kPackedLanes.lanes[hits], sizeof lanes);
-        lanes += j;
-        std::memcpy(out + count, &lanes, sizeof lanes);
-        count += kPackedLanes.count[hits];
-    }
-    return count;
+        lanes += index;
+        std::memcpy(o, &lanes, sizeof lanes);
+        o += kPackedLanes.count[hits];
+    };
+    uint32_t j = b;
+    f32x4 r2;
+    // The full groups without a test of their length, then the last, masked one.
+    for (; j + 4 <= e; j += 4, index += step) store(test.hits4(j, r2));
+    if (j < e) store(test.hits_tail(j, e, r2));
+    return static_cast<uint32_t>(o - out);
 }
 
 /// Calls f(j, r2) for every j in [b, e), in increasing order, with r2 = |xi - x_j|^2 < r2_max (scan_range4,
