@@ -113,9 +113,6 @@ inline f32x4 sqrt4(f32x4 v) {
 #endif
 }
 
-/// Lane-wise conversion to int32, rounding toward zero (the lanes must be within the int32 range).
-inline i32x4 truncate4(f32x4 v) { return __builtin_convertvector(v, i32x4); }
-
 /// Index of the lowest set bit of a non-zero lane mask.
 inline unsigned lowest_lane(unsigned mask) { return static_cast<unsigned>(__builtin_ctz(mask)); }
 

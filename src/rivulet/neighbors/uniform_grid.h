@@ -16,6 +16,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstring>
+#include <limits>
 #include <vector>
 
 #include "math/simd.h"
@@ -159,28 +160,26 @@ public:
             above2[a] = hi * hi;
         }
         const float reach = radius * inv_cell_;
-        const f32x4 r2 = splat4(reach * reach * (1.0f + 1e-5f)), zero = splat4(0.0f), one = splat4(1.0f);
-        const f32x4 slack = splat4(slack_), u0 = splat4(u[0]);
-        const f32x4 xmin = splat4(static_cast<float>(std::max(w.c[0] - 1, 0)));
-        const f32x4 xmax = splat4(static_cast<float>(std::min(w.c[0] + 1, dims_[0] - 1)));
+        const f32x4 r2 = splat4(reach * reach * (1.0f + 1e-5f)), zero = splat4(0.0f);
+        // Squared distances from x to the faces of its cell along x, less the slack: the cell on either side
+        // is in reach of a row where that distance is below the ball's half-width there, i.e. where its
+        // square is below w2 = r2 - d2 (no square root). Past the border cells there is no cell to add
+        // (they hold the particles beyond the grid, and x's own cell is always visited where w2 > 0).
+        const float left = std::max(u[0] - static_cast<float>(w.c[0]) - slack_, 0.0f);
+        const float right = std::max(static_cast<float>(w.c[0] + 1) - u[0] - slack_, 0.0f);
+        const f32x4 left2 = splat4(w.c[0] > 0 ? left * left : std::numeric_limits<float>::infinity());
+        const f32x4 right2 = splat4(w.c[0] + 1 < dims_[0] ? right * right : std::numeric_limits<float>::infinity());
+        const i32x4 own = splat4i(w.c[0]), own_past = splat4i(w.c[0] + 1);
         const f32x4 y2 = f32x4{below2[1], 0.0f, above2[1], 0.0f};  // lanes: rows y = c - 1, c, c + 1 (and unused)
-        // The rows y = c - 1, c, c + 1 at squared offset dz2 along z: the cells within the ball's
-        // half-width sqrt(r2 - d2) (plus the slack) of u0, none where d2 >= r2 (the row out of reach). Four
-        // lanes at a time: one square root for three rows.
+        // The rows y = c - 1, c, c + 1 at squared offset dz2 along z, four lanes at a time; none where
+        // d2 >= r2 (the row out of reach; NaN positions too: w2 is NaN).
         for (int k = 0; k < (D == 3 ? 3 : 1); ++k) {
             const float dz2 = D == 3 ? (k == 0 ? below2[D - 1] : k == 2 ? above2[D - 1] : 0.0f) : 0.0f;
             const f32x4 w2 = r2 - (y2 + splat4(dz2));
-            const f32x4 half = sqrt4(select4(w2 > zero, w2, zero)) + slack;
-            // Both ends clamped into the block's cells: the border cells also hold the particles beyond
-            // the grid, so a window that ends before the first cell (or starts past the last) still
-            // reaches it. NaN positions: the clamps, then no row (w2 is NaN).
-            auto clamp = [&](f32x4 v) {
-                v = select4(v > xmin, v, xmin);
-                return select4(v < xmax, v, xmax);
-            };
-            const f32x4 lo = clamp(u0 - half);
-            const f32x4 hi = select4(w2 > zero, clamp(u0 + half) + one, lo);
-            const i32x4 f = truncate4(lo), p = truncate4(hi);  // both in [0, dims]: truncation is floor
+            const i32x4 f = own + (left2 < w2);         // a true comparison is -1: one cell lower
+            i32x4 p = own_past - (right2 < w2);          // ... one cell higher
+            const i32x4 reached = w2 > zero;
+            p = (p & reached) | (f & ~reached);
             std::memcpy(w.first[k], &f, sizeof f);
             std::memcpy(w.past[k], &p, sizeof p);
         }
