@@ -461,16 +461,14 @@ void World<D>::compute_density(bool cache_gradient_factors) {
     if (store)
         for (auto& axis : list_g_) axis.resize(chunk_count(n, kGrain));
     fluid_soa_.resize(n);
-    // With the copy, whether every particle is still in the cell it was sorted into (keys_[order_[i]]): a
-    // solver may have moved particles since sort_particles(), and the cut queries need the cells to hold
-    // them (else the whole rows are scanned, as before the cut).
-    const bool sorted_here = order_.size() == n && keys_.size() == n;
-    std::atomic<bool> moved{!sorted_here};
+    // With the copy, whether every particle is still in the cell it was sorted into: a solver may have
+    // moved particles since sort_particles(), and the cut queries need the cells to hold them (else the
+    // whole rows are scanned, as before the cut).
+    std::atomic<bool> moved{order_.size() != n};
     parallel_for(*jobs, n, 4 * kGrain, [&](size_t b, size_t e) {
         fluid_soa_.copy(fluid.x.data(), b, e);
-        if (!sorted_here) return;
         bool out = false;
-        for (size_t i = b; i < e; ++i) out |= grid.cell_of(fluid.x[i]) != keys_[order_[i]];
+        for (size_t i = b; i < e; ++i) out |= !grid.holds(i, fluid.x[i]);
         if (out) moved.store(true, std::memory_order_relaxed);
     });
     cells_current_ = !moved.load(std::memory_order_relaxed);

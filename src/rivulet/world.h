@@ -453,11 +453,6 @@ private:
     // The fluid particles lie in the cells sort_particles() put them in (checked by compute_density(), whose
     // grid queries then cut the rows of cells to the support: UniformGrid::for_each_range_within).
     bool cells_current_ = false;
-    std::vector<float> boundary_pressure_term_;  // s_b p_b / rho_b^2 of the pressure pass (m^5/(kg s^2))
-    std::vector<uint32_t> order_, keys_;
-    std::vector<Vec<D>> scratch_vec_;
-    std::vector<float> scratch_float_;
-    std::vector<uint32_t> scratch_id_;
 };
 
 extern template class World<2>;

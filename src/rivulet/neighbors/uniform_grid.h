@@ -71,6 +71,12 @@ public:
         return idx;
     }
 
+    /// True if sorted particle i (position x) lies in the cell sort() put it in.
+    bool holds(size_t i, const Vec<D>& x) const {
+        const uint32_t c = cell_of(x);
+        return cell_start_[c] <= i && i < cell_start_[c + 1];
+    }
+
     /// Counting sort of n particles by cell. Fills `order` with the old index of each particle in cell
     /// order (stable: particles keep their relative order within a cell) and the cell ranges. `keys` is
     /// scratch space of n entries.
