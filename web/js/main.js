@@ -117,6 +117,9 @@ class App {
       case 'module':
         this.module = msg;
         this.layout = msg.layout;
+        // The header names the build as soon as it is known (updateNumbers keeps it, every 10th frame).
+        $('build').textContent = msg.variant;
+        $('build').dataset.variant = msg.variant;
         this.settle(this.moduleRequest, null, msg);
         break;
       case 'loaded':
