@@ -490,27 +490,41 @@ inline void tiny_step_case(const std::string& solver) {
 /// that land on output times included). It must not blow up, and in the last half second no particle may
 /// be faster than sqrt(2 g dx) = 0.28 m/s, the speed a particle gains falling freely through one particle
 /// spacing: a particle of a tank at rest that reaches it is leaving its layer, the disorder that grew into
-/// DFSPH's blow-up at t = 1.1 s (dfsph_bender2015.cpp, kReversalDamping). The solvers' test files give
-/// their measured largest speeds. Run for DFSPH and PCISPH; IISPH (0.0024 m/s) and PBF (0.104 m/s) pass it
-/// too but take 21 s and 108 s (2 threads, loaded machine): their step costs ~60 iterations here.
+/// DFSPH's blow-up at t = 1.1 s (dfsph_bender2015.cpp, kReversalDamping). Run three times: as shipped, at
+/// 3.99 mm (50 x 50 particles leaving a 0.5 mm gap at the right wall; every rounding changes) and with gravity scaled by
+/// 1 + 1e-6 (a rounding-only change), each of which must pass: a tank whose rest depends on the last bit of
+/// its rounding is marginal, not at rest (DFSPH before kWallDensityWarmStart: 0.028, 0.63 and 0.61 m/s,
+/// and 7 of 12 such variants failed). The solvers' test files give their measured largest speeds. Run for
+/// DFSPH, PCISPH and IISPH; PBF (0.104 m/s, shipped variant) passes too but takes 108 s (2 threads, loaded
+/// machine): its step costs ~60 iterations here.
 inline void deep_tank_case(const std::string& solver) {
-    rivulet::SimulationDef def = hydrostatic_def(solver);
-    def.particle_spacing = 0.004;
-    def.fluid.viscosity.alpha = 0.05;
-    def.fluid.kernel.support_ratio = 2.5;
-    rivulet::ThreadPoolJobSystem pool(2);
-    rivulet::Simulation sim(def, &pool);
-    const double limit = std::sqrt(2.0 * kGravity * def.particle_spacing);
-    double fastest = 0.0;
-    for (int frame = 1; frame <= 40; ++frame) {
-        const rivulet::StepResult r = sim.advance_to(0.05 * frame);
-        ASSERT_TRUE(r.ok) << r.message;
-        if (sim.time() > 1.5) fastest = std::max(fastest, sim.stats().max_speed);
+    struct Variant {
+        const char* name;
+        double spacing;        // m
+        double gravity_scale;  // on kGravity
+    };
+    const Variant variants[] = {{"shipped", 0.004, 1.0}, {"3.99 mm", 0.00399, 1.0}, {"g x (1 + 1e-6)", 0.004, 1.0 + 1e-6}};
+    for (const Variant& variant : variants) {
+        SCOPED_TRACE(variant.name);
+        rivulet::SimulationDef def = hydrostatic_def(solver);
+        def.particle_spacing = variant.spacing;
+        def.gravity = {0.0, -kGravity * variant.gravity_scale, 0.0};
+        def.fluid.viscosity.alpha = 0.05;
+        def.fluid.kernel.support_ratio = 2.5;
+        rivulet::ThreadPoolJobSystem pool(2);
+        rivulet::Simulation sim(def, &pool);
+        const double limit = std::sqrt(2.0 * kGravity * def.particle_spacing);
+        double fastest = 0.0;
+        for (int frame = 1; frame <= 40; ++frame) {
+            const rivulet::StepResult r = sim.advance_to(0.05 * frame);
+            ASSERT_TRUE(r.ok) << r.message;
+            if (sim.time() > 1.5) fastest = std::max(fastest, sim.stats().max_speed);
+        }
+        std::printf("[%s deep tank, %s] largest speed over t = 1.5-2 s: %.4f m/s (limit %.3f m/s)\n", solver.c_str(),
+                    variant.name, fastest, limit);
+        EXPECT_LT(fastest, limit);
+        EXPECT_EQ(count_outside_domain(sim), 0u);
     }
-    std::printf("[%s deep tank] largest speed over t = 1.5-2 s: %.4f m/s (limit %.3f m/s)\n", solver.c_str(),
-                fastest, limit);
-    EXPECT_LT(fastest, limit);
-    EXPECT_EQ(count_outside_domain(sim), 0u);
 }
 
 }  // namespace rivulet_solver_cases

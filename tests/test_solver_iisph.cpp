@@ -42,7 +42,8 @@ TEST(SolverIisph, ShortStepsAtOutputTimesDoNotBlowUp) { short_steps_case("iisph"
 // 0.98x to 1.32x with the sources perturbed by +-1e-6 to 3e-6 relative.
 TEST(SolverIisph, TinyStepThenFullStepKeepsATankAtRest) { tiny_step_case("iisph"); }
 
-// The shipped hydrostatic_2d (deep_tank_case). Measured: largest speed 0.0141 m/s over 1.5-2 s (limit 0.28),
+// The shipped hydrostatic_2d and two variants (deep_tank_case). Measured: largest speed over 1.5-2 s 0.0141
+// (shipped), 0.0125 (3.99 mm), 0.0175 m/s (g x (1 + 1e-6)); limit 0.28. Shipped:
 // 2.2 correction + 1.8 steady iterations per step (`rivulet run hydrostatic_2d --set solver.name=iisph`:
 // 5 s); 0.0024 m/s at 60.9 iterations per step (32 s) before the split, when it was not run here.
 TEST(SolverIisph, DeepTankAtRestStaysAtRest) { deep_tank_case("iisph"); }

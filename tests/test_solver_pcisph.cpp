@@ -30,8 +30,9 @@ TEST(SolverPcisph, NoLeakageNoExplosion2DWithObstacle) { obstacle_2d_case("pcisp
 TEST(SolverPcisph, ShortStepsAtOutputTimesDoNotBlowUp) { short_steps_case("pcisph"); }
 TEST(SolverPcisph, TinyStepThenFullStepKeepsATankAtRest) { tiny_step_case("pcisph"); }
 
-// The shipped hydrostatic_2d (deep_tank_case). Measured: largest speed 0.052 m/s over 1.5-2 s (limit 0.28);
-// 0.085 m/s with the walls' hydrostatic pressure clamped at p_b >= p_i.
+// The shipped hydrostatic_2d and two variants (deep_tank_case). Measured: largest speed over 1.5-2 s 0.052
+// (shipped), 0.022 (3.99 mm), 0.039 m/s (g x (1 + 1e-6)); limit 0.28. Shipped: 0.085 m/s with the walls'
+// hydrostatic pressure clamped at p_b >= p_i.
 TEST(SolverPcisph, DeepTankAtRestStaysAtRest) { deep_tank_case("pcisph"); }
 
 // pressure_wave_2d's compressed start (compressed_start_case): runs since start_density()'s 1% per step cap.

@@ -30,7 +30,8 @@
 //   every step. Here the divergence solver runs on v* (gravity included): its kappa^v is then the steady,
 //   dt-independent pressure and is warm-started in full; the density solver is left with the position
 //   correction (kappa ~ 1/dt^2), which must not be re-applied in full next step, and is warm-started with
-//   half its last value, as in the authors' SPlisHSPlasH. This cut the iterations of the 2D tank several-fold.
+//   half its last value, as in the authors' SPlisHSPlasH (not at all next to a wall: kWallDensityWarmStart).
+//   This cut the iterations of the 2D tank several-fold.
 // - Both solvers are a projected, relaxed Jacobi iteration (omega = 0.7, kappa >= 0) on the signed residual,
 //   and stop on the complementarity residual (|s| where kappa > 0, max(s, 0) where kappa = 0), so a region
 //   pushed apart by a warm start is pulled back; the paper clamps the source at s >= 0 (increments >= 0,
@@ -105,6 +106,27 @@ constexpr float kRelaxation = 0.7f;
 // largest single compression 6.5% instead of 7.7%; the 3D dam break at 9.7 mm (0.05%, to 0.5 s)
 // 4.39 + 1.00 instead of 5.22 + 1.64 iterations per step.
 constexpr float kReversalDamping = 0.5f;
+// Factor on the density solver's warm start (1/2, above) for a particle with wall neighbours (g_b != 0): none.
+// Its kappa is last step's position correction (~ 1/dt^2), and at a wall it pushes the particle off the wall
+// alone, through the mirrored 2 kappa_i / rho_i g_b (no partner takes the opposite push, as a fluid pair
+// does): re-applied at the start of the next step, after the particle has already been pushed back, it is a
+// push one step late, and the solve, which stops on the mean residual of the whole fluid (2 iterations at
+// rest), barely corrects it at the few wall particles (a stop on the largest residual as well, at 2x the
+// tolerance, also cures the variants below: 0.23 m/s at most). A late push does work on an oscillation:
+// measured in the shipped hydrostatic_2d (tests' deep_tank_case, 4 mm, support ratio 2.5), the column next
+// to each side wall oscillated horizontally from t = 0.02 s (period ~16 ms, 0.3 m/s at 0.1 s) and the floor
+// row bounced (0.6 m/s, 1.7 mm at t = 1.6 s, densities 930-1040 kg/m^3); whether that decayed by t = 1.5 s
+// depended on the last bit of the rounding: of 12 variants (spacings 3.98-4.02 mm, gravity or viscosity
+// scaled by 1 +- 1e-6 or 1e-7) 7 ended above sqrt(2 g dx) = 0.28 m/s (0.36-0.63 m/s), and the shipped one,
+// at 0.028 m/s, failed (0.38) when one product of the artificial viscosity was reassociated. Without the
+// wall particles' density warm start the tank does not start oscillating (largest speed in the frames to
+// t = 0.5 s 0.050 instead of 0.32 m/s) and all 12 stay below 0.054 m/s (the six at 4 mm below 0.017); 1/4 of
+// the warm start at walls: 0.061 m/s; 1/2: 1 of 12 above the limit (0.50 m/s); no density warm start
+// anywhere: 0.126 m/s, a whole-fluid rebuild of the density pressure every step (3D dam break 4.27 instead
+// of 3.00 density iterations per step). Cost of the wall rule: 3D dam break at 9.7 mm (0.05%) 3.55 + 1.03
+// instead of 3.00 + 1.04 iterations per step; the shipped tank 16.6 + 1.0 over its 2 s (6.2 + 1.0 after
+// t = 1 s) instead of 8.7 + 1.0 (2.0 + 1.0) at main's lucky rounding and 37.9 + 1.1 in a variant that fails.
+constexpr float kWallDensityWarmStart = 0.0f;
 // The density solver starts from start_density() (pressure_solver.h): at most 1% of rho0 of a particle's
 // present compression is removed per step. On pressure_wave_2d (a block 11% denser than rest) 100
 // iterations left single particles 35% compressed after the first step; with the cap it runs. In the a/40
@@ -258,16 +280,17 @@ private:
     // kappa >= 0. source(i) returns the signed residual s_i in the unit of the solver's error (kg/m^3 for
     // the density solver, kg/(m^3 s) for the divergence solver), to_kappa converts it into the kappa change
     // that would cancel it alone (s alpha / dt^2, resp. s alpha / dt). The error is the mean of max(s, 0).
-    // kappa starts from `warm` times its value of the last step (warm start), and
-    // is never negative.
+    // kappa starts from `warm` times its value of the last step (warm start; `wall_warm` times it for a
+    // particle with wall neighbours, g_b != 0), and is never negative.
     template <class Source>
-    int solve(World<D>& w, std::vector<Padded<Vec<D>>>& u, std::vector<float>& kappa, float warm, float dt, float to_kappa_scale,
-              double tolerance, int min_iterations, int max_iterations, Source&& source, double& error) {
+    int solve(World<D>& w, std::vector<Padded<Vec<D>>>& u, std::vector<float>& kappa, float warm, float wall_warm, float dt,
+              float to_kappa_scale, double tolerance, int min_iterations, int max_iterations, Source&& source, double& error) {
         const size_t n = w.fluid.size();
         // Warm start: kappa_i <- warm * (last step's kappa_i, >= 0).
         parallel_for(*w.jobs, n, 4 * kGrain, [&](size_t b, size_t e) {
             for (size_t i = b; i < e; ++i) {
-                kappa[i] = warm * std::max(kappa[i], 0.0f);
+                const float wi = length_squared(gb_[i]) > 0.0f ? wall_warm : warm;
+                kappa[i] = wi * std::max(kappa[i], 0.0f);
                 dk_[i] = kappa[i] / w.fluid.rho[i];
             }
         });
@@ -325,7 +348,7 @@ private:
         // would be applied over the long step, so the warm start is scaled by min(1, dt_last / dt); a 1 us
         // step in a tank at rest otherwise set it moving at 5x its settled speed.
         const float warm = last_dt_ > 0.0f ? std::min(last_dt_ / dt, 1.0f) : 1.0f;
-        return solve(w, vs_, w.attribute(kappa_v_), warm, dt, 1.0f / dt, w.def.solver.max_divergence_error * rho0 / dt,
+        return solve(w, vs_, w.attribute(kappa_v_), warm, warm, dt, 1.0f / dt, w.def.solver.max_divergence_error * rho0 / dt,
                      1, std::max(1, w.def.solver.max_iterations),
                      [&](size_t i) { return neighbors_.count(i) < min_neighbors_ ? kNoSource : density_rate(w, i, v); },
                      error);
@@ -346,7 +369,8 @@ private:
         // kappa over the long step: the dam break blew up that way at t = 0.82 s.
         const float ratio = last_dt_ > 0.0f ? std::min(last_dt_ / dt, 1.0f) : 1.0f;
         const float warm = 0.5f * ratio * ratio;
-        const int it = solve(w, vs_, w.attribute(kappa_), warm, dt, 1.0f / (dt * dt), w.def.solver.max_density_error * rho0,
+        const int it = solve(w, vs_, w.attribute(kappa_), warm, kWallDensityWarmStart * warm, dt, 1.0f / (dt * dt),
+                             w.def.solver.max_density_error * rho0,
                              min_iterations, max_iterations,
                              [&](size_t i) { return fraction * (start_density(w.fluid.rho[i], rho0) - rho0) + dt * density_rate(w, i, vs_); }, error);
         reached = error / rho0;
