@@ -3,10 +3,8 @@
 #include <utility>
 
 #include <algorithm>
-#include <atomic>
 #include <cmath>
 #include <cstring>
-#include <limits>
 
 #include "boundaries/boundary_akinci2012.h"
 #include "forces/surface_tension_akinci2013.h"
@@ -346,8 +344,6 @@ void World<D>::compute_boundary_density() {
         const float p = rho > c.rest_density ? std::max(0.0f, c.eos.pressure(rho)) : 0.0f;
         boundary.pressure_term[b] = p > 0.0f ? boundary.gain[b] * p / (rho * rho) : 0.0f;
     };
-    // The rows cut to the support where the cells hold the particles (see compute_density), else whole.
-    const float cut = cells_current_ ? c.H : std::numeric_limits<float>::infinity();
     parallel_for(*jobs, boundary.size(), kGrain, [&](size_t b0, size_t b1) {
         for (size_t b = b0; b < b1; ++b) {
             float sum = 0.0f;
@@ -359,7 +355,7 @@ void World<D>::compute_boundary_density() {
                     store(b, c.rest_density - boundary.gain[b] * boundary.rest_fluid_part[b] + boundary.hydrostatic_offset[b]);
                     continue;
                 }
-                grid.for_each_range_within(xb, cut, [&](uint32_t rb, uint32_t re) {
+                grid.for_each_range(xb, [&](uint32_t rb, uint32_t re) {
                     scan_range(fluid_soa_, rb, re, xb, H2, [&](uint32_t, float r2) { sum += T.value(r2); });
                 });
             } else {
@@ -461,19 +457,7 @@ void World<D>::compute_density(bool cache_gradient_factors) {
     if (store)
         for (auto& axis : list_g_) axis.resize(chunk_count(n, kGrain));
     fluid_soa_.resize(n);
-    // With the copy, whether every particle is still in the cell it was sorted into: a solver may have
-    // moved particles since sort_particles(), and the cut queries need the cells to hold them (else the
-    // whole rows are scanned, as before the cut).
-    std::atomic<bool> moved{order_.size() != n};
-    parallel_for(*jobs, n, 4 * kGrain, [&](size_t b, size_t e) {
-        fluid_soa_.copy(fluid.x.data(), b, e);
-        bool out = false;
-        for (size_t i = b; i < e; ++i) out |= !grid.holds(i, fluid.x[i]);
-        if (out) moved.store(true, std::memory_order_relaxed);
-    });
-    cells_current_ = !moved.load(std::memory_order_relaxed);
-    const float H = c.H;
-    const bool cut = cells_current_;
+    parallel_for(*jobs, n, 4 * kGrain, [&](size_t b, size_t e) { fluid_soa_.copy(fluid.x.data(), b, e); });
     boundary_wet_.assign(boundary.size(), 0);
     uint8_t* wet = boundary_wet_.data();
     const float H2 = c.H * c.H;
@@ -510,14 +494,8 @@ void World<D>::compute_density(bool cache_gradient_factors) {
         // group with a hit at once (Kernel::value_and_factor4: no branch per pair, whose two pieces the pairs
         // take about equally often); the sums are made hit by hit, in the candidates' order.
         const KernelTable<D>& T = c.kernel_table;
-        typename UniformGrid<D>::RowWindows rows, whole;
         for (size_t i = b; i < e; ++i) {
             const Vec<D> xi = fluid.x[i];
-            // The rows of cells cut to the support, for both grids (one geometry); the fluid grid's whole
-            // (an infinite radius) where its cells do not hold the particles.
-            grid.row_windows(xi, H, rows);
-            if (!cut) grid.row_windows(xi, std::numeric_limits<float>::infinity(), whole);
-            const typename UniformGrid<D>::RowWindows& fluid_rows = cut ? rows : whole;
             float fluid_sum = 0.0f, boundary_sum = 0.0f;
             if (cache_gradient_factors) {
                 // Two phases: the distance test lists the hits (indices only, list_hits: no branch per
@@ -525,7 +503,7 @@ void World<D>::compute_density(bool cache_gradient_factors) {
                 // (every lane a hit; about half of the candidate groups have one) and the sums pair by pair
                 // in list order, which is the candidates' order, as before.
                 const uint32_t k0 = static_cast<uint32_t>(list.size());
-                grid.for_each_range_in(fluid_rows, [&](uint32_t rb, uint32_t re) {
+                grid.for_each_range(xi, [&](uint32_t rb, uint32_t re) {
                     list.reserve_more(re - rb + 3);
                     list.resize_to(list.size() + list_hits(fluid_soa_, rb, re, xi, H2, list.tail()));
                 });
@@ -537,7 +515,7 @@ void World<D>::compute_density(bool cache_gradient_factors) {
                     for (int a = 0; a < D; ++a) lg[a].resize_to(k1);
                 list_end_[i] = k1;
                 const uint32_t b0 = static_cast<uint32_t>(blist.size());
-                boundary.grid.for_each_range_in(rows, [&](uint32_t rb, uint32_t re) {
+                boundary.grid.for_each_range(xi, [&](uint32_t rb, uint32_t re) {
                     blist.reserve_more(re - rb + 3);
                     blist.resize_to(blist.size() + list_hits(boundary.soa, rb, re, xi, H2, blist.tail()));
                 });
@@ -552,7 +530,7 @@ void World<D>::compute_density(bool cache_gradient_factors) {
             } else {
                 // WCSPH: the table per hit. (The two phases here cost 4% more instructions for 40% fewer
                 // mispredicted branches: the same time, measured.)
-                grid.for_each_range_in(fluid_rows, [&](uint32_t rb, uint32_t re) {
+                grid.for_each_range(xi, [&](uint32_t rb, uint32_t re) {
                     list.reserve_more(re - rb);
                     scan_range(fluid_soa_, rb, re, xi, H2, [&](uint32_t j, float r2) {
                         fluid_sum += T.value(r2);
@@ -560,7 +538,7 @@ void World<D>::compute_density(bool cache_gradient_factors) {
                     });
                 });
                 list_end_[i] = static_cast<uint32_t>(list.size());
-                boundary.grid.for_each_range_in(rows, [&](uint32_t rb, uint32_t re) {
+                boundary.grid.for_each_range(xi, [&](uint32_t rb, uint32_t re) {
                     blist.reserve_more(re - rb);
                     scan_range(boundary.soa, rb, re, xi, H2, [&](uint32_t k, float r2) {
                         boundary_sum += boundary.volume[k] * T.value(r2);

@@ -114,10 +114,7 @@ public:
     /// grad_i W_ij = (x_i - x_j) F (F = W'(r) / r) without a square root or a spline evaluation: kept per
     /// fluid pair as three floats (one array per axis, 12 B per pair) and per boundary pair as F (4 B), with
     /// solver.cache_gradients (the default), else recomputed exactly at each visit. The iterative solvers,
-    /// which sweep the lists 10 to 50 times per step, ask for it. The grid queries visit the rows of cells
-    /// cut to the support (UniformGrid::for_each_range_within: the same pairs in the same order, about 25%
-    /// fewer candidates in 3D) when every particle still lies in the cell sort_particles() put it in
-    /// (checked here), else the whole rows.
+    /// which sweep the lists 10 to 50 times per step, ask for it.
     void compute_density(bool cache_gradient_factors = false);
     /// The boundary particles' terms of the pressure force, BoundaryParticles::pressure_term (for WCSPH's
     /// walls), from their densities rho_b and the equation of state; fastest right after
@@ -173,13 +170,12 @@ public:
             }
         });
     }
-    /// Calls f(b, xib, r2) for every boundary neighbour b of position xi (over the rows of cells cut to the
-    /// support, UniformGrid::for_each_range_within: boundary particles never leave their cells).
+    /// Calls f(b, xib, r2) for every boundary neighbour b of position xi.
     template <class F>
     void for_each_boundary_neighbor(const Vec<D>& xi, F&& f) const {
         const float H2 = c.H * c.H;
         const Vec<D>* xs = boundary.x.data();
-        boundary.grid.for_each_range_within(xi, c.H, [&](uint32_t b, uint32_t e) {
+        boundary.grid.for_each_range(xi, [&](uint32_t b, uint32_t e) {
             for (uint32_t j = b; j < e; ++j) {
                 const Vec<D> xij = xi - xs[j];
                 const float r2 = length_squared(xij);
@@ -450,9 +446,6 @@ private:
     // ones), and p/rho^2 in add_pressure_accelerations(). 12 B per 3D particle instead of 24 for a key,
     // vector, float and id scratch array each.
     std::vector<Vec<D>> scratch_;
-    // The fluid particles lie in the cells sort_particles() put them in (checked by compute_density(), whose
-    // grid queries then cut the rows of cells to the support: UniformGrid::for_each_range_within).
-    bool cells_current_ = false;
 };
 
 extern template class World<2>;
