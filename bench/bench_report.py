@@ -93,12 +93,17 @@ def spacing_of(runs):
     return float(m.group(1)) if m else float("nan")
 
 
-def table_scaling(rows):
-    g = group(rows, "threads3d")
+def two_thread_series(rows, series):
+    """[(label, runs)] of a size series' 2-thread runs by label, and the smallest size's median ns."""
+    g = group(rows, series)
     two = sorted((k[0], v) for k, v in g.items() if k[1] == 2)
+    return two, (med(two[0][1], "ns_per_particle_step") if two else None)
+
+
+def table_scaling(rows):
+    two, base = two_thread_series(rows, "threads3d")
     if not two:
         return "(no scaling runs)"
-    base = med(two[0][1], "ns_per_particle_step")
     out = ["| target | fluid particles | spacing (m) | runs | ns/particle-step, median (min-max) | M particle-steps/s | ratio to smallest | bytes/particle |",
            "| ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |"]
     for label, runs in two:
@@ -148,11 +153,9 @@ def table_dfsph(rows):
 
 
 def table_dfsph_sizes(rows):
-    g = group(rows, "dfsph_sizes")
-    two = sorted((k[0], v) for k, v in g.items() if k[1] == 2)
+    two, base = two_thread_series(rows, "dfsph_sizes")
     if not two:
         return "(no DFSPH size runs)"
-    base = med(two[0][1], "ns_per_particle_step")
     out = ["| target | fluid particles | spacing (m) | runs | steps timed from t (s) | ns/particle-step, median (min-max) | density + divergence iterations/step | ratio to smallest | bytes/particle |",
            "| ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |"]
     for label, runs in two:
