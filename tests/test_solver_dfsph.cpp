@@ -4,6 +4,11 @@
 // a box obstacle. Each case documents its tolerance where it is defined.
 #include "test_solver_cases.h"
 
+#include <cmath>
+#include <cstdio>
+
+#include "solvers/chebyshev_wang2015.h"
+
 namespace {
 
 using namespace rivulet_solver_cases;
@@ -11,8 +16,9 @@ using namespace rivulet_solver_cases;
 TEST(SolverDfsph, HydrostaticTankDensityAtRest) { hydrostatic_case("dfsph"); }
 // Layer pressure averaged over the settled window 0.6-1 s against the weight of the liquid above, at support
 // ratio 2.5 (the core hydrostatic validation's; see hydrostatic_case). Measured (Release, 2 threads): worst
-// layer 1.40% of rho g H (2% asked), 0 of 201 steps at solver.max_iterations, mean density error 0.099%
-// (1.20% and 0.053% with the walls' density warm start, dfsph_bender2015.cpp kWallDensityWarmStart). Earlier:
+// layer 1.09% of rho g H (2% asked), 0 of 201 steps at solver.max_iterations, mean density error 0.022%
+// (without the Chebyshev acceleration, solver.chebyshev_rho = 0: 1.39%, 0.099%; with the walls' density
+// warm start, dfsph_bender2015.cpp kWallDensityWarmStart: 1.20% and 0.053%). Earlier:
 // worst layer 1.11%, mean density error 0.063%,
 // 3.2 density + 1.8 divergence iterations per step. Before the divergence warm start was left unsmoothed
 // (dfsph_bender2015.cpp): 2.53% and 7 steps at the limit at ratio 2.5; at ratio 2 the floor-layer
@@ -32,8 +38,9 @@ TEST(SolverDfsph, TinyStepThenFullStepKeepsATankAtRest) { tiny_step_case("dfsph"
 
 TEST(SolverDfsph, RecomputedGradientFactorsGiveTheSameRun) { recomputed_gradients_case("dfsph"); }
 
-// The shipped hydrostatic_2d and two variants (deep_tank_case). Measured: largest speed over 1.5-2 s 0.0046
-// (shipped), 0.021 (3.99 mm), 0.0070 m/s (g x (1 + 1e-6)); limit 0.28. With the walls' density warm start
+// The shipped hydrostatic_2d and two variants (deep_tank_case). Measured: largest speed over 1.5-2 s 0.012
+// (shipped), 0.022 (3.99 mm), 0.018 m/s (g x (1 + 1e-6)); limit 0.28 (without the Chebyshev acceleration
+// 0.013, 0.0059, 0.015; measured earlier 0.0046, 0.021, 0.0070). With the walls' density warm start
 // (kWallDensityWarmStart, dfsph_bender2015.cpp) 0.028, 0.63 and 0.61 m/s. Before the reversal damping and the
 // bounded wall term it blew up at t = 1.56 s.
 TEST(SolverDfsph, DeepTankAtRestStaysAtRest) { deep_tank_case("dfsph"); }
@@ -43,5 +50,63 @@ TEST(SolverDfsph, CompressedStartDoesNotBlowUp) { compressed_start_case("dfsph")
 
 // A column 200 layers deep at the default 2 ms steps (deep_column_case): runs since solvers/convergence_dt.h.
 TEST(SolverDfsph, DeepColumnAtLongStepsDoesNotBlowUp) { deep_column_case("dfsph"); }
+
+// The weights of Wang (2015): 1 for the first kDelay, then 2 / (2 - rho^2), then the recurrence
+// omega <- 4 / (4 - rho^2 omega), which falls monotonically to its fixed point 2 / (1 + sqrt(1 - rho^2))
+// (the root of rho^2 w^2 - 4 w + 4 = 0 below 2: the optimal SOR factor for a Jacobi spectral radius rho).
+// Exact arithmetic on floats: the tolerance 1e-5 is float rounding over 40 recurrences.
+TEST(SolverDfsph, ChebyshevWeightsFollowWang2015) {
+    const double rho = 0.95;
+    rivulet::ChebyshevWang2015 cheb(rho);
+    cheb.restart();
+    for (int k = 0; k < rivulet::ChebyshevWang2015::kDelay; ++k) EXPECT_EQ(cheb.next(), 1.0f) << k;
+    float last = cheb.next();
+    EXPECT_NEAR(last, 2.0 / (2.0 - rho * rho), 1e-6);
+    for (int k = 0; k < 40; ++k) {
+        const float w = cheb.next();
+        EXPECT_LE(w, last) << k;
+        last = w;
+    }
+    EXPECT_NEAR(last, 2.0 / (1.0 + std::sqrt(1.0 - rho * rho)), 1e-5);
+    cheb.restart();
+    EXPECT_EQ(cheb.next(), 1.0f);
+    rivulet::ChebyshevWang2015 off(0.0);
+    off.restart();
+    for (int k = 0; k < 10; ++k) EXPECT_EQ(off.next(), 1.0f);
+}
+
+// solver.chebyshev_rho on a column 60 layers deep (the Martin & Moyce tank, 7,200 particles) from rest to
+// t = 0.05 s, where the plain Jacobi solves need ~20 density iterations per step: the same tolerance in
+// about half the iterations. Measured (when this test was written): 910 plain against 447 accelerated
+// density iterations in all (0.49). The bound 0.75 leaves room for rounding-level changes of either run and fails
+// when the acceleration is lost (1.0). Both runs must end within 2x the solver's tolerance (as
+// deep_column_case), and reach t = 0.05 s.
+TEST(SolverDfsph, ChebyshevAccelerationHalvesTheIterationsOfADeepColumn) {
+    auto run = [](double rho, double& end_error) {
+        rivulet::SimulationDef def = dam_break_2d(0.146, 60, 0.4);
+        def.fluid.viscosity.model = "artificial";
+        def.fluid.viscosity.alpha = 0.02;
+        def.solver.name = "dfsph";
+        def.solver.chebyshev_rho = rho;
+        rivulet::ThreadPoolJobSystem pool(2);
+        rivulet::Simulation sim(def, &pool);
+        long iterations = 0;
+        const std::string err = run_until(sim, 0.05, 1, [&](const rivulet::Simulation& s) {
+            if (s.step_count() > 0) iterations += s.solver_report().iterations;
+        });
+        EXPECT_EQ(err, "") << "rho = " << rho;
+        end_error = sim.stats().density_error_avg;
+        EXPECT_LE(end_error, 2.0 * def.solver.max_density_error) << "rho = " << rho;
+        return iterations;
+    };
+    double plain_error = 0.0, accelerated_error = 0.0;
+    const long plain = run(0.0, plain_error);
+    const long accelerated = run(0.95, accelerated_error);
+    std::printf("[dfsph chebyshev] deep column to t = 0.05 s: %ld density iterations plain, %ld with rho = 0.95 "
+                "(%.2f); mean compression at the end %.3f%% and %.3f%%\n",
+                plain, accelerated, static_cast<double>(accelerated) / static_cast<double>(plain), 100.0 * plain_error,
+                100.0 * accelerated_error);
+    EXPECT_LE(static_cast<double>(accelerated), 0.75 * static_cast<double>(plain));
+}
 
 }  // namespace

@@ -260,10 +260,16 @@ std::vector<ParamDecl> make_simulation_parameters() {
                         "DFSPH divergence-free solver target: mean density change rate times dt, as a fraction of rest density, per step.", true,
                         [](auto& d) -> auto& { return d.solver.max_divergence_error; }));
     p.push_back(boolean<D>("solver.cache_gradients",
-                           "Iterative solvers: keep the kernel gradient factor W'(r)/r of every listed neighbour pair "
-                           "for the step (4 bytes per pair, ~150 B per 3D particle) instead of recomputing it at every "
-                           "visit; false gives the same results with less memory and ~25% more time per DFSPH step.",
+                           "Iterative solvers: keep the kernel gradient of every listed fluid pair (12 bytes per pair, "
+                           "~350 B per 3D particle) and W'(r)/r of every wall pair for the step instead of recomputing "
+                           "them at every visit; false gives the same results with less memory (under 300 B per 3D "
+                           "particle from ~160k particles) and 1.6-2.4x the time per DFSPH step.",
                            true, [](auto& d) -> auto& { return d.solver.cache_gradients; }));
+    p.push_back(real<D>("solver.chebyshev_rho", "1", 0, 0.999, false,
+                        "DFSPH: estimated spectral radius of its Jacobi pressure solves, for their Chebyshev "
+                        "acceleration (Wang 2015); higher accelerates more, too high diverges (a solve then "
+                        "finishes unaccelerated); 0 turns it off.", true,
+                        [](auto& d) -> auto& { return d.solver.chebyshev_rho; }));
     p.push_back(boolean<D>("solver.adaptive_dt",
                            "DFSPH, IISPH and PCISPH: a step whose pressure solve ends at solver.max_iterations short of its "
                            "tolerance halves the longest step allowed for the next steps; it grows back by 10% per "

@@ -67,6 +67,18 @@
 //   0.07, 0.11, 0.23, 0.41 m/s at t = 2, 4, 6, 8 s (with the reversal damping below). Bounded: 0.03, 0.04,
 //   0.04, 0.07 m/s. Unbounded (p_b < 0 above the surface) the wall pulled surface particles up and a vortex
 //   grew from the top corner (0.41 m/s at 5 s).
+// - Both solves' Jacobi iterates are accelerated by Chebyshev weights (Wang 2015, chebyshev_wang2015.h):
+//   kappa_{k+1} = omega_{k+1} (kappa^_{k+1} - kappa_{k-1}) + kappa_{k-1}, projected to kappa >= 0, from a
+//   solve's third iteration on, with rho = solver.chebyshev_rho (0.95); a weighted iterate whose residual
+//   exceeds the solve's first restarts the weights. A Jacobi solve carries pressure about one support
+//   radius per iteration, so its iterations grow with the particle layers: measured on the 3D dam break
+//   (0.05%, from t = 0.1 s), 14.7 -> 5.9 density iterations per step at 40k particles and 15.3 -> 5.8 at
+//   160k (87 instead of 144 ms per step, 2 threads); 7k, whose solves end in 2 iterations, is unchanged.
+//   The tests' cases (docs/solvers.md): 2D dam break 3.0 -> 2.3 iterations per step, front 5.4% off Martin
+//   & Moyce either way; 40 x 40 tank at rest's worst layer pressure 1.39% -> 1.09% of rho g H; deep column
+//   8 -> 1 steps at the iteration limit. Higher rho is not safer: at 0.97 that deep column's solve stalls
+//   (its residual falls by a quarter in 80 weighted iterations, never above the first, so the guard below
+//   does not fire) and it blows up at t = 0.012 s; 0.99 takes 11.6 iterations per step at 40k.
 // kappa and kappa^v are per-particle attributes (World::add_attribute), so they follow the re-sort. The
 // displayed pressure is p_i = rho_i (kappa_i + kappa^v_i): kappa / rho is p / rho^2 of the SPH force.
 // solver.max_divergence_error is per step (mean Drho/Dt dt / rho0), as SPlisHSPlasH's maxErrorV (in %);
@@ -80,6 +92,7 @@
 #include <memory>
 #include <vector>
 
+#include "solvers/chebyshev_wang2015.h"
 #include "solvers/convergence_dt.h"
 #include "solvers/neighbor_list.h"
 #include "solvers/pressure_solver.h"
@@ -141,7 +154,7 @@ public:
 
     StepResult step(World<D>& w, double dt_cap) override {
         const size_t n = w.fluid.size();
-        resize(n);
+        resize(n, w.def.solver.chebyshev_rho > 0.0);
         w.sort_particles();
         neighbors_.build(w);  // rho_i, the world's neighbour lists and the gradients
         // The blow-up check on rho_i shares its pass with dt's speed and acceleration maxima, after the
@@ -191,12 +204,14 @@ public:
     }
 
     size_t memory_bytes() const override {
-        return neighbors_.memory_bytes() + vector_bytes(alpha_, gb_, dk_, vs_, partial_, partial_res_);
+        return neighbors_.memory_bytes() + vector_bytes(alpha_, gb_, dk_, vs_, partial_, partial_res_, kappa_prev_);
     }
 
 private:
-    void resize(size_t n) {
+    void resize(size_t n, bool accelerated) {
         alpha_.resize(n);
+        if (accelerated) kappa_prev_.resize(n);
+        else std::vector<float>().swap(kappa_prev_);
         dk_.resize(n);
         gb_.resize(n);
         vs_.resize(n);
@@ -320,6 +335,11 @@ private:
     int solve(World<D>& w, std::vector<Padded<Vec<D>>>& u, std::vector<float>& kappa, float dt,
               float to_kappa_scale, double tolerance, int min_iterations, int max_iterations, Source&& source, double& error) {
         const size_t n = w.fluid.size();
+        // Chebyshev acceleration (chebyshev_wang2015.h): kappa_prev_ holds each particle's kappa before the
+        // last evaluation, x_{k-1} of the weighted update.
+        cheb_.set_rho(w.def.solver.chebyshev_rho);
+        cheb_.restart();
+        const bool accelerated = !kappa_prev_.empty();
         apply(w, u, dt);  // the warm start
         // Stopping criterion: the mean complementarity residual (|s| where kappa > 0, max(s, 0) where
         // kappa = 0), so that an over-pushed region (s < 0 under positive kappa) counts as well as a
@@ -330,13 +350,17 @@ private:
             // case) are lane selects instead of branches that the particles take in no pattern (they cost
             // ~10% of a 3D step as branches); the sums are made particle by particle, in order, as before.
             const f32x4 zero = splat4(0.0f), no_source = splat4(kNoSource);
+            const float omega = cheb_.next();
+            const bool weighted = omega != 1.0f;
+            const f32x4 omega4 = splat4(omega);
             parallel_for(*w.jobs, n, kGrain, [&](size_t b, size_t e) {
                 double sum = 0.0, res = 0.0;
                 for (size_t i = b; i < e; i += 4) {
                     const size_t count = std::min<size_t>(4, e - i);
-                    f32x4 s = no_source, a4 = zero, k4 = zero, d4 = zero, r4 = splat4(1.0f);
+                    f32x4 s = no_source, a4 = zero, k4 = zero, d4 = zero, r4 = splat4(1.0f), p4 = zero;
                     for (size_t l = 0; l < count; ++l) {
                         s[l] = source(i + l);
+                        if (weighted) p4[l] = kappa_prev_[i + l];
                         a4[l] = alpha_[i + l];
                         k4[l] = kappa[i + l];
                         d4[l] = dk_[i + l];
@@ -347,12 +371,15 @@ private:
                     // that reverses it is halved (kReversalDamping, above).
                     f32x4 change = splat4(kRelaxation) * s * a4 * splat4(to_kappa_scale);
                     change = select4(change * d4 < zero, change * splat4(kReversalDamping), change);
-                    const f32x4 raised = k4 + change;
+                    f32x4 raised = k4 + change;
+                    // Chebyshev: kappa_{k+1} = omega (kappa^_{k+1} - kappa_{k-1}) + kappa_{k-1}, then projected.
+                    if (weighted) raised = omega4 * (raised - p4) + p4;
                     const f32x4 target = select4(active, select4(raised < zero, zero, raised), zero);
                     const f32x4 dk = (target - k4) / r4;
                     const f32x4 compression = select4(s < zero, zero, s);  // max(s, 0)
                     const f32x4 residual_i = select4(target > zero, select4(s < zero, -s, s), compression);
                     for (size_t l = 0; l < count; ++l) {
+                        if (accelerated) kappa_prev_[i + l] = k4[l];
                         dk_[i + l] = dk[l];
                         kappa[i + l] = target[l];
                         if (active[l]) {
@@ -370,10 +397,18 @@ private:
             return mean_of_partials(n);
         };
         error = evaluate();
+        const double first_residual = residual;
         int it = 0;
         while (it < max_iterations && (it < min_iterations || residual > tolerance)) {
             apply(w, u, dt);
             error = evaluate();
+            // A weighted iterate worse than the solve's start: rho overestimates the spectral radius here
+            // (the weighted iteration diverges): the weights start over, kDelay plain iterations and the
+            // ramp again (stopping the acceleration for the rest of the solve instead left the 40 x 40 tank
+            // at rest of the tests at the iteration limit in 1 of 204 steps; lowering rho by 0.9 at each
+            // restart changed nothing measurable; without a guard rho = 0.99 blew up the 3D dam break at
+            // 40k particles in its 5th step).
+            if (cheb_.omega() != 1.0f && residual > first_residual) cheb_.restart();
             ++it;
         }
         converged_ = residual <= tolerance;
@@ -429,6 +464,8 @@ private:
     NeighborList<D> neighbors_;         // neighbours and grad W at the step's positions
     std::vector<float> alpha_;          // DFSPH factor (m^5/kg in 3D)
     std::vector<Vec<D>> gb_;            // sum_b rho0 V_b grad W_ib
+    std::vector<float> kappa_prev_;     // kappa before the last evaluation (Chebyshev acceleration only)
+    ChebyshevWang2015 cheb_;            // the weights of the Chebyshev acceleration (solver.chebyshev_rho)
     std::vector<float> dk_;             // kappa increment / rho_i of the current iteration (m^5/(kg s^2))
     std::vector<Padded<Vec<D>>> vs_;    // predicted velocity v* (padded: gathered four at a time)
     std::vector<double> partial_;       // per-chunk error sums
