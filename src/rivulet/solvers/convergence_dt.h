@@ -19,6 +19,17 @@
 // the step is that of Ihmsen, Akinci, Gissler & Teschner (2010), "Boundary handling and adaptive
 // time-stepping for PCISPH", VRIPHYS, who adapt PCISPH's step to its density error; the rule and its
 // factors are ours. solver.adaptive_dt = false turns it off.
+//
+// A converged solve does not make a long step safe: the solve linearises the density change over the step,
+// and at fine resolution particles then clump anyway. Measured on the 3D dam break at 2.5 mm (390k
+// particles, 0.05%) from rest at the 2 ms dt_max with DFSPH's plain solve run to convergence
+// (solver.max_iterations = 300, solver.adaptive_dt = false): the largest single compression grew over the
+// steps and the run blew up at t = 0.025 s (step 13). The plain solve escaped it only by failing to converge
+// at step 4 (the rule above); the Chebyshev-accelerated one (chebyshev_wang2015.h) converges there, and its
+// largest compression went 1.8, 6.9, 9.7, 10.4, 18, 17, 51% in steps 7-13. So a solver may also call
+// record_compression() with the largest compression at a step's start: above kMaxCompression (10%), and
+// larger than at the last step's start, the limit falls as after an unconverged solve (DFSPH does; the
+// 390k case then runs its first 60 steps at a mean 0.48 ms).
 #pragma once
 #include <algorithm>
 #include <limits>
@@ -43,6 +54,19 @@ public:
     double cap(double dt_cap) const { return std::min(dt_cap, limit_); }
     /// The present limit (s); +infinity when none binds.
     double limit() const { return limit_; }
+    /// Largest single compression (max rho_i / rho0 - 1) at a step's start above which, when it grew since
+    /// the last step, the step is shortened (see record_compression()). Measured: 10% with the growth
+    /// test cost the tests' 2D deep column (a/100 to 0.05 s) 135 instead of 63 steps, without it 216; the
+    /// shipped scenes' plain runs stay below it (2D dam break a/40: one step above, at the surge).
+    static constexpr double kMaxCompression = 0.10;
+    /// Records the largest compression at the start of the coming step, before cap(): above
+    /// kMaxCompression and above the last call's, the limit falls to kShrink times the last step dt_last
+    /// (s), as after a solve that did not converge.
+    void record_compression(const SolverDef& s, double dt_last, double largest) {
+        if (s.adaptive_dt && dt_last > 0.0 && largest > kMaxCompression && largest > last_largest_)
+            limit_ = std::max(kShrink * dt_last, kFloor * s.dt_max);
+        last_largest_ = largest;
+    }
     /// Records the step just solved: its length dt (s), whether its pressure solve met its tolerance, and
     /// the iterations it took.
     void record(const SolverDef& s, double dt, bool converged, int iterations) {
@@ -59,6 +83,7 @@ public:
 private:
     static constexpr double kNone = std::numeric_limits<double>::infinity();
     double limit_ = kNone;
+    double last_largest_ = 0.0;  // the largest compression record_compression() saw last
 };
 
 }  // namespace rivulet

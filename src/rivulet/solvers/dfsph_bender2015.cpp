@@ -162,13 +162,14 @@ public:
         // The viscosity from the kept gradients (no square root and spline per pair: DFSPH 3D dam break at
         // 9.7 mm 450.1 -> 438.9 M instructions per 5 steps; not the same bits as from F).
         w.compute_non_pressure_accelerations(true);
-        double avg = 0.0, dt_free = 0.0;
-        const std::string blew_up = density_blowup_and_allowed_dt(w, 0.0, avg, dt_free);
+        double avg = 0.0, dt_free = 0.0, largest = 0.0;
+        const std::string blew_up = density_blowup_and_allowed_dt(w, 0.0, avg, dt_free, largest);
         if (!blew_up.empty()) {
             return step_failure(w, blew_up);
         }
         // dt: the CFL step, shortened after solves that did not converge (convergence_dt.h) and to land on
         // an output time (dt_cap); the density correction is scaled by dt over the CFL step (density_solve).
+        dt_limit_.record_compression(w.def.solver, last_dt_, largest);
         const double dt = std::min(dt_free, dt_limit_.cap(dt_cap));
         const float fdt = static_cast<float>(dt);
         std::vector<float>& kappa = w.attribute(kappa_);

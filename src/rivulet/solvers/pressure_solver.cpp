@@ -80,7 +80,8 @@ double allowed_dt(const World<D>& world, double signal_speed) {
 }
 
 template <int D>
-std::string density_blowup_and_allowed_dt(const World<D>& world, double signal_speed, double& average, double& dt) {
+std::string density_blowup_and_allowed_dt(const World<D>& world, double signal_speed, double& average, double& dt,
+                                          double& largest) {
     // density_error() and World::max_speed_and_acceleration() per chunk, combined in the same order.
     struct Partial {
         double sum = 0.0, max = 0.0;
@@ -108,6 +109,7 @@ std::string density_blowup_and_allowed_dt(const World<D>& world, double signal_s
         all.a2 = std::max(all.a2, p.a2);
     }
     average = n ? all.sum / static_cast<double>(n) : 0.0;
+    largest = all.max;
     dt = dt_for(world, signal_speed, std::sqrt(all.v2), std::sqrt(all.a2));
     return blowup_cause(world, all.max);
 }
@@ -167,8 +169,8 @@ template StepResult advance_clock<2>(World<2>&, double);
 template StepResult advance_clock<3>(World<3>&, double);
 template double allowed_dt<2>(const World<2>&, double);
 template double allowed_dt<3>(const World<3>&, double);
-template std::string density_blowup_and_allowed_dt<2>(const World<2>&, double, double&, double&);
-template std::string density_blowup_and_allowed_dt<3>(const World<3>&, double, double&, double&);
+template std::string density_blowup_and_allowed_dt<2>(const World<2>&, double, double&, double&, double&);
+template std::string density_blowup_and_allowed_dt<3>(const World<3>&, double, double&, double&, double&);
 template StepResult integrate_step<2>(World<2>&, double);
 template StepResult integrate_step<3>(World<3>&, double);
 template StepResult finish_step<2>(World<2>&, double, double);

@@ -123,8 +123,10 @@ double allowed_dt(const World<D>& world, double signal_speed);
 
 /// density_blowup() and allowed_dt() in one parallel pass (for a step that checks the density after the
 /// non-pressure accelerations): returns the blow-up cause or "", the mean compression in `average` and the
-/// allowed time step in `dt` (s), the same values as the two calls.
+/// allowed time step in `dt` (s), the same values as the two calls, and the largest single compression
+/// max(rho_i / rho0 - 1, 0) in `largest`.
 template <int D>
-std::string density_blowup_and_allowed_dt(const World<D>& world, double signal_speed, double& average, double& dt);
+std::string density_blowup_and_allowed_dt(const World<D>& world, double signal_speed, double& average, double& dt,
+                                          double& largest);
 
 }  // namespace rivulet
