@@ -16,7 +16,7 @@ using namespace rivulet_solver_cases;
 TEST(SolverDfsph, HydrostaticTankDensityAtRest) { hydrostatic_case("dfsph"); }
 // Layer pressure averaged over the settled window 0.6-1 s against the weight of the liquid above, at support
 // ratio 2.5 (the core hydrostatic validation's; see hydrostatic_case). Measured (Release, 2 threads): worst
-// layer 1.09% of rho g H (2% asked), 0 of 201 steps at solver.max_iterations, mean density error 0.022%
+// layer 1.19% of rho g H (2% asked), 0 of 201 steps at solver.max_iterations, mean density error 0.026%
 // (without the Chebyshev acceleration, solver.chebyshev_rho = 0: 1.39%, 0.099%; with the walls' density
 // warm start, dfsph_bender2015.cpp kWallDensityWarmStart: 1.20% and 0.053%). Earlier:
 // worst layer 1.11%, mean density error 0.063%,
@@ -39,7 +39,7 @@ TEST(SolverDfsph, TinyStepThenFullStepKeepsATankAtRest) { tiny_step_case("dfsph"
 TEST(SolverDfsph, RecomputedGradientFactorsGiveTheSameRun) { recomputed_gradients_case("dfsph"); }
 
 // The shipped hydrostatic_2d and two variants (deep_tank_case). Measured: largest speed over 1.5-2 s 0.012
-// (shipped), 0.022 (3.99 mm), 0.018 m/s (g x (1 + 1e-6)); limit 0.28 (without the Chebyshev acceleration
+// (shipped), 0.019 (3.99 mm), 0.0099 m/s (g x (1 + 1e-6)); limit 0.28 (without the Chebyshev acceleration
 // 0.013, 0.0059, 0.015; measured earlier 0.0046, 0.021, 0.0070). With the walls' density warm start
 // (kWallDensityWarmStart, dfsph_bender2015.cpp) 0.028, 0.63 and 0.61 m/s. Before the reversal damping and the
 // bounded wall term it blew up at t = 1.56 s.

@@ -75,8 +75,8 @@
 //   (0.05%, from t = 0.1 s), 14.7 -> 5.9 density iterations per step at 40k particles and 15.3 -> 5.8 at
 //   160k (87 instead of 144 ms per step, 2 threads); 7k, whose solves end in 2 iterations, is unchanged.
 //   The tests' cases (docs/solvers.md): 2D dam break 3.0 -> 2.3 iterations per step, front 5.4% off Martin
-//   & Moyce either way; 40 x 40 tank at rest's worst layer pressure 1.39% -> 1.09% of rho g H; deep column
-//   8 -> 1 steps at the iteration limit. Higher rho is not safer: at 0.97 that deep column's solve stalls
+//   & Moyce either way; 40 x 40 tank at rest's worst layer pressure 1.39% -> 1.19% of rho g H; deep column
+//   8 -> 2 steps at the iteration limit. Higher rho is not safer: at 0.97 that deep column's solve stalls
 //   (its residual falls by a quarter in 80 weighted iterations, never above the first, so the guard below
 //   does not fire) and it blows up at t = 0.012 s; 0.99 takes 11.6 iterations per step at 40k.
 // kappa and kappa^v are per-particle attributes (World::add_attribute), so they follow the re-sort. The
@@ -154,7 +154,7 @@ public:
 
     StepResult step(World<D>& w, double dt_cap) override {
         const size_t n = w.fluid.size();
-        resize(n, w.def.solver.chebyshev_rho > 0.0);
+        resize(n);
         w.sort_particles();
         neighbors_.build(w);  // rho_i, the world's neighbour lists and the gradients
         // The blow-up check on rho_i shares its pass with dt's speed and acceleration maxima, after the
@@ -205,14 +205,12 @@ public:
     }
 
     size_t memory_bytes() const override {
-        return neighbors_.memory_bytes() + vector_bytes(alpha_, gb_, dk_, vs_, partial_, partial_res_, kappa_prev_);
+        return neighbors_.memory_bytes() + vector_bytes(alpha_, gb_, dk_, vs_, partial_, partial_res_);
     }
 
 private:
-    void resize(size_t n, bool accelerated) {
+    void resize(size_t n) {
         alpha_.resize(n);
-        if (accelerated) kappa_prev_.resize(n);
-        else std::vector<float>().swap(kappa_prev_);
         dk_.resize(n);
         gb_.resize(n);
         vs_.resize(n);
@@ -336,11 +334,10 @@ private:
     int solve(World<D>& w, std::vector<Padded<Vec<D>>>& u, std::vector<float>& kappa, float dt,
               float to_kappa_scale, double tolerance, int min_iterations, int max_iterations, Source&& source, double& error) {
         const size_t n = w.fluid.size();
-        // Chebyshev acceleration (chebyshev_wang2015.h): kappa_prev_ holds each particle's kappa before the
-        // last evaluation, x_{k-1} of the weighted update.
+        // Chebyshev acceleration (chebyshev_wang2015.h). Its x_{k-1}, each particle's kappa before the last
+        // evaluation, is kappa_i - dk_i rho_i (dk_ holds the last increment over rho_i): no array of its own.
         cheb_.set_rho(w.def.solver.chebyshev_rho);
         cheb_.restart();
-        const bool accelerated = !kappa_prev_.empty();
         apply(w, u, dt);  // the warm start
         // Stopping criterion: the mean complementarity residual (|s| where kappa > 0, max(s, 0) where
         // kappa = 0), so that an over-pushed region (s < 0 under positive kappa) counts as well as a
@@ -358,10 +355,9 @@ private:
                 double sum = 0.0, res = 0.0;
                 for (size_t i = b; i < e; i += 4) {
                     const size_t count = std::min<size_t>(4, e - i);
-                    f32x4 s = no_source, a4 = zero, k4 = zero, d4 = zero, r4 = splat4(1.0f), p4 = zero;
+                    f32x4 s = no_source, a4 = zero, k4 = zero, d4 = zero, r4 = splat4(1.0f);
                     for (size_t l = 0; l < count; ++l) {
                         s[l] = source(i + l);
-                        if (weighted) p4[l] = kappa_prev_[i + l];
                         a4[l] = alpha_[i + l];
                         k4[l] = kappa[i + l];
                         d4[l] = dk_[i + l];
@@ -374,13 +370,15 @@ private:
                     change = select4(change * d4 < zero, change * splat4(kReversalDamping), change);
                     f32x4 raised = k4 + change;
                     // Chebyshev: kappa_{k+1} = omega (kappa^_{k+1} - kappa_{k-1}) + kappa_{k-1}, then projected.
-                    if (weighted) raised = omega4 * (raised - p4) + p4;
+                    if (weighted) {
+                        const f32x4 previous = k4 - d4 * r4;  // kappa_{k-1}
+                        raised = omega4 * (raised - previous) + previous;
+                    }
                     const f32x4 target = select4(active, select4(raised < zero, zero, raised), zero);
                     const f32x4 dk = (target - k4) / r4;
                     const f32x4 compression = select4(s < zero, zero, s);  // max(s, 0)
                     const f32x4 residual_i = select4(target > zero, select4(s < zero, -s, s), compression);
                     for (size_t l = 0; l < count; ++l) {
-                        if (accelerated) kappa_prev_[i + l] = k4[l];
                         dk_[i + l] = dk[l];
                         kappa[i + l] = target[l];
                         if (active[l]) {
@@ -465,7 +463,6 @@ private:
     NeighborList<D> neighbors_;         // neighbours and grad W at the step's positions
     std::vector<float> alpha_;          // DFSPH factor (m^5/kg in 3D)
     std::vector<Vec<D>> gb_;            // sum_b rho0 V_b grad W_ib
-    std::vector<float> kappa_prev_;     // kappa before the last evaluation (Chebyshev acceleration only)
     ChebyshevWang2015 cheb_;            // the weights of the Chebyshev acceleration (solver.chebyshev_rho)
     std::vector<float> dk_;             // kappa increment / rho_i of the current iteration (m^5/(kg s^2))
     std::vector<Padded<Vec<D>>> vs_;    // predicted velocity v* (padded: gathered four at a time)
