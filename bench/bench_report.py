@@ -214,13 +214,22 @@ def plot(rows, path):
             y = [p[1] for p in pts]
             err = [[p[1] - p[2] for p in pts], [p[3] - p[1] for p in pts]]
             ax.errorbar(n, y, yerr=err, fmt=style, capsize=3, label="%s dam break, WCSPH, %d thread%s" % (dim, t, "s" if t > 1 else ""))
+    # DFSPH's size series (2 threads, timed from t = 0.1 s): its cost per particle-step includes the
+    # pressure solve's iterations, which grow with the column's depth in particles.
+    two, _ = two_thread_series(rows, "dfsph_sizes")
+    if two:
+        pts = sorted((runs[0]["particles"], med(runs, "ns_per_particle_step"), *spread(runs, "ns_per_particle_step"))
+                     for _, runs in two)
+        ax.errorbar([p[0] for p in pts], [p[1] for p in pts],
+                    yerr=[[p[1] - p[2] for p in pts], [p[3] - p[1] for p in pts]], fmt="^-", capsize=3,
+                    label="3D dam break, DFSPH 0.05%, 2 threads, from t = 0.1 s")
     ax.set_xscale("log")
-    ax.set_ylim(bottom=0)
+    ax.set_ylim(0, ax.get_ylim()[1] * 1.35)  # room above the curves for the legend
     ax.set_xlabel("fluid particles")
     ax.set_ylabel("wall time per particle-step (ns)")
     ax.set_title("Rivulet native: ns per particle-step (median, bars: min-max)")
     ax.grid(True, which="both", alpha=0.3)
-    ax.legend(fontsize=8)
+    ax.legend(fontsize=7, loc="upper left", ncol=2)
     fig.tight_layout()
     fig.savefig(path, dpi=110)
 
