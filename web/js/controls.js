@@ -27,6 +27,7 @@ const SLIDERS = {
   'fluid.rest_density': [500, 2000, 10],
   'solver.cfl': [0.05, 1, 0.01],
   'solver.dt_max': [1e-4, 5e-3, 1e-4],
+  'solver.chebyshev_rho': [0, 0.99, 0.01],
   'fluid.kernel.support_ratio': [1.2, 4, 0.1],
   'fluid.eos.gamma': [1, 10, 0.5],
 };
