@@ -3,6 +3,8 @@
 // runs in seconds to tens of seconds in Release on 2 cores; each case documents its tolerance.
 #include "test_solver_cases.h"
 
+#include <cstdio>
+
 namespace {
 
 using namespace rivulet_solver_cases;
@@ -55,5 +57,50 @@ TEST(SolverIisph, CompressedStartDoesNotBlowUp) { compressed_start_case("iisph")
 TEST(SolverIisph, DeepColumnAtLongStepsDoesNotBlowUp) { deep_column_case("iisph"); }
 
 TEST(SolverIisph, RecomputedGradientFactorsGiveTheSameRun) { recomputed_gradients_case("iisph"); }
+
+// solver.chebyshev_rho (the Chebyshev weights of Wang 2015, solvers/chebyshev_wang2015.h, on both relaxed Jacobi
+// solves) on a column 60 layers deep (the Martin & Moyce tank, 7,200 particles) from rest to t = 0.05 s, as
+// SolverDfsph.ChebyshevAccelerationHalvesTheIterationsOfADeepColumn: the same tolerances in about half the
+// iterations, correction and steady solves counted together. Measured (when this test was written): 966 + 1237
+// iterations in 78 steps plain against 209 + 544 in 40 steps accelerated (0.34; 28.2 -> 18.8 per step, and
+// fewer steps because fewer solves end at solver.max_iterations, which halves dt: convergence_dt.h); 0.39 with
+// DFSPH's restart guard (iisph_ihmsen2014.cpp). The bound 0.6 leaves room for rounding-level changes of either
+// run and fails when the acceleration is lost (1.0). Both runs must end within 2x the solver's tolerance (as
+// deep_column_case), and reach t = 0.05 s.
+TEST(SolverIisph, ChebyshevAccelerationHalvesTheIterationsOfADeepColumn) {
+    auto run = [](double rho, double& end_error, long& steady, long& steps) {
+        rivulet::SimulationDef def = dam_break_2d(0.146, 60, 0.4);
+        def.fluid.viscosity.model = "artificial";
+        def.fluid.viscosity.alpha = 0.02;
+        def.solver.name = "iisph";
+        def.solver.chebyshev_rho = rho;
+        rivulet::ThreadPoolJobSystem pool(2);
+        rivulet::Simulation sim(def, &pool);
+        long iterations = 0;
+        steady = 0;
+        steps = 0;
+        const std::string err = run_until(sim, 0.05, 1, [&](const rivulet::Simulation& s) {
+            if (s.step_count() == 0) return;
+            iterations += s.solver_report().iterations;
+            steady += s.solver_report().divergence_iterations;
+            ++steps;
+        });
+        EXPECT_EQ(err, "") << "rho = " << rho;
+        end_error = sim.stats().density_error_avg;
+        EXPECT_LE(end_error, 2.0 * def.solver.max_density_error) << "rho = " << rho;
+        return iterations;
+    };
+    double plain_error = 0.0, accelerated_error = 0.0;
+    long plain_steady = 0, accelerated_steady = 0, plain_steps = 0, accelerated_steps = 0;
+    const long plain = run(0.0, plain_error, plain_steady, plain_steps);
+    const long accelerated = run(0.95, accelerated_error, accelerated_steady, accelerated_steps);
+    const double ratio =
+        static_cast<double>(accelerated + accelerated_steady) / static_cast<double>(plain + plain_steady);
+    std::printf("[iisph chebyshev] deep column to t = 0.05 s: %ld correction + %ld steady iterations in %ld steps "
+                "plain, %ld + %ld in %ld steps with rho = 0.95 (%.2f); mean compression at the end %.3f%% and %.3f%%\n",
+                plain, plain_steady, plain_steps, accelerated, accelerated_steady, accelerated_steps, ratio,
+                100.0 * plain_error, 100.0 * accelerated_error);
+    EXPECT_LE(ratio, 0.6);
+}
 
 }  // namespace

@@ -88,6 +88,22 @@
 //    more) and 4.61-12.71% now (1 of 9, at +3e-6), every step 10.7-19.4% before and 6.9-13.3% now; at
 //    most 71 iterations in a step before, 20 + steady now.
 //
+// Chebyshev acceleration (Wang 2015, solvers/chebyshev_wang2015.h) of both solves' relaxed Jacobi iterates,
+// solver.chebyshev_rho (0.95, DFSPH's): p_{k+1} = omega_{k+1} (p^_{k+1} - p_{k-1}) + p_{k-1}, p^ the update
+// above before its floor, then max(floor_i, .), from a solve's fourth sweep on (its first three are plain, so a
+// solve within three sweeps is the plain one to the bit; rho = 0 is the plain solver, bit for bit); a weighted
+// sweep whose input iterate has a larger mean residual than the last sweep's restarts the weights. Measured
+// (Release, 2 threads, solver.max_density_error = 0.05%, 3D dam break from t = 0.1 s, correction + steady
+// iterations per step): 40k particles 12.7 + 22.4 -> 5.6 + 9.4 (rho 0.9: 6.5 + 10.3, 0.97: 5.3 + 10.0, 0.99
+// 4.8 + 15.1 with DFSPH's guard), mean compression at the end 0.061% -> 0.057%; 7k 2.8 + 8.4 -> 2.4 + 5.8 (0.9:
+// 2.4 + 5.5). The tests' figures (tests/test_solver_iisph.cpp) stay within their bounds; the 60-layer column
+// to 0.05 s takes 753 instead of 2203 iterations. DFSPH's guard (restart when worse than the solve's first
+// sweep) gave the same 40k figures but failed the tiny-step case (20 steps after a 1 us step 0.056 against
+// the control's 0.024 m/s, 2.4x; under +-1e-6 to 3e-6 relative source perturbations 0.95-1.06x): in that
+// settled tank the steady solve stalls above its tolerance (100 sweeps, plain or weighted), and there the
+// weights restarted 24 times in a solve's 100 sweeps, ending above its first residual (2.15e-4 from 1.96e-4).
+// With the guard on the last sweep: 0.028 against 0.024 m/s (1.14x), 0.97-1.37x under the perturbations.
+//
 // Steps shortened to land on an output time (`rivulet run --every`, Simulation::advance_to, the web page's
 // frames) correct only dt / dt_free of the present density error, and the next step's steady warm start is
 // scaled by min(1, dt_last / dt), as DFSPH and PCISPH do. The paper's step removes the whole present error in
@@ -108,6 +124,7 @@
 #include <vector>
 
 #include "boundaries/pressure_boundary_band2018.h"
+#include "solvers/chebyshev_wang2015.h"
 #include "solvers/convergence_dt.h"
 #include "solvers/neighbor_list.h"
 #include "solvers/pressure_solver.h"
@@ -268,9 +285,17 @@ private:
         const std::vector<float>& rho = w.fluid.rho;
         const std::vector<float>& volume = w.boundary.volume;
         std::vector<float>& p = w.fluid.p;
+        // Chebyshev acceleration (chebyshev_wang2015.h): p_{k+1} = omega (p^_{k+1} - p_{k-1}) + p_{k-1}, then the
+        // floor, p^ the relaxed Jacobi update. p_next_ holds p_{k-1} at the start of a sweep (the swap below) from
+        // the solve's second sweep on; the weights are 1 for its first kDelay sweeps, so it is never read stale.
+        cheb_.set_rho(w.def.solver.chebyshev_rho);
+        cheb_.restart();
+        double last_residual = 0.0;  // the mean residual of the last sweep's input
         int iterations = 0;
         converged_ = false;
         while (iterations < max_iterations) {
+            const float omega = cheb_.next();
+            const bool weighted = omega != 1.0f;
             // S_i = sum_j d_ij p_j + the boundary pressures' share, -dt^2 rho0 / rho_i^2 sum_b V_b p_b grad W_ib.
             boundary_pressure_.update(p);
             parallel_for(*w.jobs, n, kGrain, [&](size_t b, size_t e) {
@@ -307,8 +332,13 @@ private:
                     const float compression = std::max(0.0f, rho_l * inv_rho0 - 1.0f);
                     es += compression;
                     rs += pi > lo ? std::fabs(rho_l * inv_rho0 - 1.0f) : compression;
-                    p_next_[i] = std::fabs(aii) > 1e-30f ? std::max(lo, (1.0f - kOmega) * pi + kOmega * (b_[i] - o) / aii)
-                                                         : lo;
+                    if (std::fabs(aii) > 1e-30f) {
+                        float raised = (1.0f - kOmega) * pi + kOmega * (b_[i] - o) / aii;
+                        if (weighted) raised = omega * (raised - p_next_[i]) + p_next_[i];  // p_next_[i] = p_{k-1}
+                        p_next_[i] = std::max(lo, raised);
+                    } else {
+                        p_next_[i] = lo;
+                    }
                 }
                 err_sum_[b / kGrain] = es;
                 residual_sum_[b / kGrain] = rs;
@@ -324,6 +354,11 @@ private:
             ++iterations;
             converged_ = residual <= tolerance;
             if (converged_ && iterations >= min_iterations) break;
+            // A weighted sweep whose input is worse than the last sweep's: rho overestimates the spectral radius
+            // here, or the iteration stalls on its floors; the weights start over (kDelay plain sweeps and the
+            // ramp). DFSPH's guard (worse than the solve's first) is weaker: see the file comment.
+            if (weighted && residual > last_residual) cheb_.restart();
+            last_residual = residual;
         }
         return iterations;
     }
@@ -333,6 +368,7 @@ private:
     float last_dt_ = 0.0f;      // the last step (s), 0 before the first
     bool converged_ = true;     // the last solve() met its tolerance
     ConvergenceDtLimit dt_limit_;  // shortens the steps after solves that did not converge
+    ChebyshevWang2015 cheb_;    // the weights of the Chebyshev acceleration (solver.chebyshev_rho)
     NeighborList<D> neighbors_;
     PressureBoundary<D> boundary_pressure_;
     std::vector<Vec<D>> d_ii_, v_adv_, S_, boundary_grad_;  // boundary_grad_ = sum_b V_b grad W_ib
