@@ -267,8 +267,8 @@ std::vector<ParamDecl> make_simulation_parameters() {
                            true, [](auto& d) -> auto& { return d.solver.cache_gradients; }));
     p.push_back(real<D>("solver.chebyshev_rho", "1", 0, 0.999, false,
                         "DFSPH and IISPH: estimated spectral radius of their Jacobi pressure solves, for their "
-                        "Chebyshev acceleration (Wang 2015); higher accelerates more, too high diverges (a solve "
-                        "then finishes unaccelerated); 0 turns it off.", true,
+                        "Chebyshev acceleration (Wang 2015); higher accelerates more, too high stalls or diverges "
+                        "(a solve whose residual grows then restarts its weights); 0 turns it off.", true,
                         [](auto& d) -> auto& { return d.solver.chebyshev_rho; }));
     p.push_back(boolean<D>("solver.adaptive_dt",
                            "DFSPH, IISPH and PCISPH: a step whose pressure solve ends at solver.max_iterations short of its "
