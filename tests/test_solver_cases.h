@@ -621,4 +621,34 @@ inline void deep_column_case(const std::string& solver, int layers_per_a = 100) 
     EXPECT_LE(vmax, std::sqrt(2.0 * kGravity * 2.0 * a));
 }
 
+/// The iterations a solver's solves took on a column 60 layers deep (the Martin & Moyce tank, 7,200 particles)
+/// from rest to t = 0.05 s, at solver.chebyshev_rho = rho (the Chebyshev tests of DFSPH and IISPH). Checks
+/// that the run reaches the end and ends within 2x the solver's tolerance (as deep_column_case).
+struct DeepColumnIterations {
+    long iterations = 0;         ///< SolverReport::iterations summed over the steps (the density solve).
+    long second_iterations = 0;  ///< SolverReport::divergence_iterations summed (DFSPH's divergence, IISPH's steady solve).
+    long steps = 0;
+    double end_error = 0.0;      ///< Mean compression at the end (fraction).
+};
+inline DeepColumnIterations deep_column_iterations(const std::string& solver, double rho) {
+    rivulet::SimulationDef def = dam_break_2d(0.146, 60, 0.4);
+    def.fluid.viscosity.model = "artificial";
+    def.fluid.viscosity.alpha = 0.02;
+    def.solver.name = solver;
+    def.solver.chebyshev_rho = rho;
+    rivulet::ThreadPoolJobSystem pool(2);
+    rivulet::Simulation sim(def, &pool);
+    DeepColumnIterations out;
+    const std::string err = run_until(sim, 0.05, 1, [&](const rivulet::Simulation& s) {
+        if (s.step_count() == 0) return;
+        out.iterations += s.solver_report().iterations;
+        out.second_iterations += s.solver_report().divergence_iterations;
+        ++out.steps;
+    });
+    EXPECT_EQ(err, "") << solver << ", rho = " << rho;
+    out.end_error = sim.stats().density_error_avg;
+    EXPECT_LE(out.end_error, 2.0 * def.solver.max_density_error) << solver << ", rho = " << rho;
+    return out;
+}
+
 }  // namespace rivulet_solver_cases

@@ -82,31 +82,13 @@ TEST(SolverDfsph, ChebyshevWeightsFollowWang2015) {
 // when the acceleration is lost (1.0). Both runs must end within 2x the solver's tolerance (as
 // deep_column_case), and reach t = 0.05 s.
 TEST(SolverDfsph, ChebyshevAccelerationHalvesTheIterationsOfADeepColumn) {
-    auto run = [](double rho, double& end_error) {
-        rivulet::SimulationDef def = dam_break_2d(0.146, 60, 0.4);
-        def.fluid.viscosity.model = "artificial";
-        def.fluid.viscosity.alpha = 0.02;
-        def.solver.name = "dfsph";
-        def.solver.chebyshev_rho = rho;
-        rivulet::ThreadPoolJobSystem pool(2);
-        rivulet::Simulation sim(def, &pool);
-        long iterations = 0;
-        const std::string err = run_until(sim, 0.05, 1, [&](const rivulet::Simulation& s) {
-            if (s.step_count() > 0) iterations += s.solver_report().iterations;
-        });
-        EXPECT_EQ(err, "") << "rho = " << rho;
-        end_error = sim.stats().density_error_avg;
-        EXPECT_LE(end_error, 2.0 * def.solver.max_density_error) << "rho = " << rho;
-        return iterations;
-    };
-    double plain_error = 0.0, accelerated_error = 0.0;
-    const long plain = run(0.0, plain_error);
-    const long accelerated = run(0.95, accelerated_error);
+    const DeepColumnIterations plain = deep_column_iterations("dfsph", 0.0);
+    const DeepColumnIterations accelerated = deep_column_iterations("dfsph", 0.95);
+    const double ratio = static_cast<double>(accelerated.iterations) / static_cast<double>(plain.iterations);
     std::printf("[dfsph chebyshev] deep column to t = 0.05 s: %ld density iterations plain, %ld with rho = 0.95 "
                 "(%.2f); mean compression at the end %.3f%% and %.3f%%\n",
-                plain, accelerated, static_cast<double>(accelerated) / static_cast<double>(plain), 100.0 * plain_error,
-                100.0 * accelerated_error);
-    EXPECT_LE(static_cast<double>(accelerated), 0.75 * static_cast<double>(plain));
+                plain.iterations, accelerated.iterations, ratio, 100.0 * plain.end_error, 100.0 * accelerated.end_error);
+    EXPECT_LE(ratio, 0.75);
 }
 
 }  // namespace

@@ -68,38 +68,15 @@ TEST(SolverIisph, RecomputedGradientFactorsGiveTheSameRun) { recomputed_gradient
 // run and fails when the acceleration is lost (1.0). Both runs must end within 2x the solver's tolerance (as
 // deep_column_case), and reach t = 0.05 s.
 TEST(SolverIisph, ChebyshevAccelerationHalvesTheIterationsOfADeepColumn) {
-    auto run = [](double rho, double& end_error, long& steady, long& steps) {
-        rivulet::SimulationDef def = dam_break_2d(0.146, 60, 0.4);
-        def.fluid.viscosity.model = "artificial";
-        def.fluid.viscosity.alpha = 0.02;
-        def.solver.name = "iisph";
-        def.solver.chebyshev_rho = rho;
-        rivulet::ThreadPoolJobSystem pool(2);
-        rivulet::Simulation sim(def, &pool);
-        long iterations = 0;
-        steady = 0;
-        steps = 0;
-        const std::string err = run_until(sim, 0.05, 1, [&](const rivulet::Simulation& s) {
-            if (s.step_count() == 0) return;
-            iterations += s.solver_report().iterations;
-            steady += s.solver_report().divergence_iterations;
-            ++steps;
-        });
-        EXPECT_EQ(err, "") << "rho = " << rho;
-        end_error = sim.stats().density_error_avg;
-        EXPECT_LE(end_error, 2.0 * def.solver.max_density_error) << "rho = " << rho;
-        return iterations;
-    };
-    double plain_error = 0.0, accelerated_error = 0.0;
-    long plain_steady = 0, accelerated_steady = 0, plain_steps = 0, accelerated_steps = 0;
-    const long plain = run(0.0, plain_error, plain_steady, plain_steps);
-    const long accelerated = run(0.95, accelerated_error, accelerated_steady, accelerated_steps);
-    const double ratio =
-        static_cast<double>(accelerated + accelerated_steady) / static_cast<double>(plain + plain_steady);
+    const DeepColumnIterations plain = deep_column_iterations("iisph", 0.0);
+    const DeepColumnIterations accelerated = deep_column_iterations("iisph", 0.95);
+    const double ratio = static_cast<double>(accelerated.iterations + accelerated.second_iterations) /
+                         static_cast<double>(plain.iterations + plain.second_iterations);
     std::printf("[iisph chebyshev] deep column to t = 0.05 s: %ld correction + %ld steady iterations in %ld steps "
                 "plain, %ld + %ld in %ld steps with rho = 0.95 (%.2f); mean compression at the end %.3f%% and %.3f%%\n",
-                plain, plain_steady, plain_steps, accelerated, accelerated_steady, accelerated_steps, ratio,
-                100.0 * plain_error, 100.0 * accelerated_error);
+                plain.iterations, plain.second_iterations, plain.steps, accelerated.iterations,
+                accelerated.second_iterations, accelerated.steps, ratio, 100.0 * plain.end_error,
+                100.0 * accelerated.end_error);
     EXPECT_LE(ratio, 0.6);
 }
 
