@@ -10,15 +10,16 @@
 //         if (residual > residual_at_start) cheb.restart();  // the estimate was too high here
 //     }
 //
-// Each iterate is pushed further along the change of the last two (Wang 2015, eq. 12):
+// Each iterate is pushed further along the change of the last two (Wang 2015):
 //     x_{k+1} = omega_{k+1} (xhat_{k+1} - x_{k-1}) + x_{k-1},
 //     omega_k = 1 for k < S,  omega_S = 2 / (2 - rho^2),  omega_{k+1} = 4 / (4 - rho^2 omega_k),
 // xhat_{k+1} the plain iteration's result from x_k, rho an estimate of the plain iteration's spectral
 // radius (lower than the true one: less acceleration; higher: divergence) and S the iterations run plain
 // first (Wang's delay). For a linear iteration with a symmetric iteration matrix this is the Chebyshev
-// semi-iterative method (Golub & Van Loan, Matrix Computations, 11.2.8); the DFSPH solves are projected
-// (kappa >= 0) and damped where an increment reverses, so they are only nearly linear, and the guard of
-// the usage above (start the weights over when the residual exceeds the solve's first) is ours.
+// semi-iterative method (Golub & Van Loan, Matrix Computations); the DFSPH and IISPH solves are projected
+// (kappa, p >= 0) and DFSPH's is damped where an increment reverses, so they are only nearly linear, and
+// the guards of the usage above (start the weights over when the residual grows: DFSPH against the solve's
+// first, IISPH against the last sweep's) are ours.
 #pragma once
 
 namespace rivulet {
