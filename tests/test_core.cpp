@@ -4,12 +4,14 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <thread>
 #include <vector>
 
 #include "parallel/job_system.h"
 #include "simulation.h"
 #include "solvers/convergence_dt.h"
+#include "solvers/pressure_solver.h"
 
 using namespace rivulet;
 
@@ -184,20 +186,43 @@ TEST(Simulation, PointerForcePushesParticlesAway) {
 TEST(ConvergenceDtLimit, HalvesGrowsBackAndCanBeTurnedOff) {
     rivulet::SolverDef s;  // dt_max 2 ms, max_iterations 100
     rivulet::ConvergenceDtLimit limit;
-    EXPECT_EQ(limit.cap(s.dt_max), s.dt_max);  // nothing binds before a failure
+    EXPECT_TRUE(std::isinf(limit.limit()));  // nothing binds before a failure
     limit.record(s, 2e-3, false, 100);
-    EXPECT_DOUBLE_EQ(limit.cap(s.dt_max), 1e-3);
+    EXPECT_DOUBLE_EQ(limit.limit(), 1e-3);
     limit.record(s, 1e-3, true, 26);  // converged, but in more than a quarter of the limit: held
     EXPECT_DOUBLE_EQ(limit.limit(), 1e-3);
     limit.record(s, 1e-3, true, 25);
     EXPECT_NEAR(limit.limit(), 1.1e-3, 1e-15);
-    for (int k = 0; k < 4; ++k) limit.record(s, limit.cap(s.dt_max), false, 100);  // halvings stop at the floor
+    for (int k = 0; k < 4; ++k) limit.record(s, std::min(s.dt_max, limit.limit()), false, 100);  // halvings stop at the floor
     EXPECT_DOUBLE_EQ(limit.limit(), s.dt_max / 16.0);
-    for (int k = 0; k < 30; ++k) limit.record(s, limit.cap(s.dt_max), true, 2);  // 1.1^30 > 16: released
+    for (int k = 0; k < 30; ++k) limit.record(s, std::min(s.dt_max, limit.limit()), true, 2);  // 1.1^30 > 16: released
     EXPECT_TRUE(std::isinf(limit.limit()));
-    EXPECT_EQ(limit.cap(1e-4), 1e-4);  // a shorter cap (an output time) still binds
     limit.record(s, 2e-3, false, 100);
     s.adaptive_dt = false;
     limit.record(s, 1e-3, false, 100);
     EXPECT_TRUE(std::isinf(limit.limit()));
+}
+
+// The last two steps before an output time are even (landing_dt, pressure_solver.h) instead of a full step
+// and a short remainder. Exact: the expected values are the rule's own halves.
+TEST(LandingDt, EvensOutTheLastTwoStepsBeforeAnOutputTime) {
+    const double inf = std::numeric_limits<double>::infinity();
+    EXPECT_EQ(rivulet::landing_dt(2e-3, inf), 2e-3);          // a free step
+    EXPECT_EQ(rivulet::landing_dt(2e-3, 1e-3), 1e-3);         // lands in this step
+    EXPECT_EQ(rivulet::landing_dt(2e-3, 2e-3), 2e-3);
+    EXPECT_EQ(rivulet::landing_dt(2e-3, 2.1e-3), 1.05e-3);    // not 2 ms and a 0.1 ms remainder
+    EXPECT_EQ(rivulet::landing_dt(2e-3, 4e-3), 2e-3);         // two full steps
+    EXPECT_EQ(rivulet::landing_dt(2e-3, 5e-3), 2e-3);         // a full step, then 1.5 + 1.5 ms
+}
+
+// A run with frames every 5 ms at dt_max 2 ms reaches each frame in steps of 2, 1.5 and 1.5 ms.
+TEST(LandingDt, FramesAreReachedWithoutARemainderStep) {
+    SimulationDef def = small_dam_break(2);
+    def.solver.name = "dfsph";
+    def.solver.dt_max = 0.002;  // the CFL and force limits allow more at rest
+    Simulation sim(def);
+    ASSERT_TRUE(sim.advance_to(0.005).ok);
+    EXPECT_EQ(sim.step_count(), 3u);
+    EXPECT_NEAR(sim.time(), 0.005, 1e-12);
+    EXPECT_NEAR(sim.last_dt(), 0.0015, 1e-12);
 }

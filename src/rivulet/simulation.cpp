@@ -1,6 +1,7 @@
 #include "simulation.h"
 
 #include <cmath>
+#include <limits>
 
 #include "params.h"
 #include "solvers/pressure_solver.h"
@@ -120,7 +121,7 @@ Simulation& Simulation::operator=(Simulation&&) noexcept = default;
 
 StepResult Simulation::step() {
     if (!impl_->failure.ok) return impl_->failure;
-    StepResult r = impl_->step(impl_->def().solver.dt_max);
+    StepResult r = impl_->step(std::numeric_limits<double>::infinity());  // a free step (dt_max holds anyway)
     if (!r.ok) impl_->failure = r;
     return r;
 }

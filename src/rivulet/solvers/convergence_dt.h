@@ -1,7 +1,7 @@
 // A time-step limit driven by the pressure solver's convergence, for the iterative solvers (DFSPH, IISPH, PCISPH).
 //
 //     ConvergenceDtLimit limit;                               // a member of the solver
-//     const double cap = limit.cap(dt_cap);                   // before choosing the step's dt
+//     const double dt = landing_dt(std::min(dt_free, limit.limit()), dt_cap);   // the step's dt
 //     ... solve ...
 //     limit.record(world.def.solver, dt, converged, iterations);
 //
@@ -50,8 +50,6 @@ public:
     /// Growth of the limit per step that converged in at most max_iterations / 4 iterations.
     static constexpr double kGrow = 1.1;
 
-    /// The step cap (s) for the coming step: dt_cap, or less after solves that did not converge.
-    double cap(double dt_cap) const { return std::min(dt_cap, limit_); }
     /// The present limit (s); +infinity when none binds.
     double limit() const { return limit_; }
     /// Largest single compression (max rho_i / rho0 - 1) at a step's start above which, when it grew since
@@ -59,7 +57,7 @@ public:
     /// test cost the tests' 2D deep column (a/100 to 0.05 s) 135 instead of 63 steps, without it 216; the
     /// shipped scenes' plain runs stay below it (2D dam break a/40: one step above, at the surge).
     static constexpr double kMaxCompression = 0.10;
-    /// Records the largest compression at the start of the coming step, before cap(): above
+    /// Records the largest compression at the start of the coming step, before limit() is read: above
     /// kMaxCompression and above the last call's, the limit falls to kShrink times the last step dt_last
     /// (s), as after a solve that did not converge.
     void record_compression(const SolverDef& s, double dt_last, double largest) {

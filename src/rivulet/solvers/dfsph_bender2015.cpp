@@ -170,7 +170,7 @@ public:
         // dt: the CFL step, shortened after solves that did not converge (convergence_dt.h) and to land on
         // an output time (dt_cap); the density correction is scaled by dt over the CFL step (density_solve).
         dt_limit_.record_compression(w.def.solver, last_dt_, largest);
-        const double dt = std::min(dt_free, dt_limit_.cap(dt_cap));
+        const double dt = landing_dt(std::min(dt_free, dt_limit_.limit()), dt_cap);
         const float fdt = static_cast<float>(dt);
         std::vector<float>& kappa = w.attribute(kappa_);
         std::vector<float>& kappa_v = w.attribute(kappa_v_);

@@ -157,7 +157,7 @@ public:
         StepResult early;
         // dt: the CFL step, shortened after solves that did not converge (convergence_dt.h) and to land on an
         // output time (dt_cap); the density correction is scaled by dt over the CFL step (below).
-        if (!begin_projection_step(w, neighbors_, dt_limit_.cap(dt_cap), dt, this->report_, early)) return early;
+        if (!begin_projection_step(w, neighbors_, dt_limit_.limit(), dt_cap, dt, this->report_, early)) return early;
         const double dt_free = allowed_dt(w, 0.0);  // the step the CFL condition allows (dt may be shorter)
 
         const size_t n = w.fluid.size();

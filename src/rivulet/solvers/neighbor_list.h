@@ -66,11 +66,12 @@ private:
 };
 
 /// The common start of a projection solver's step: re-sort, neighbour lists and density, the blow-up check,
-/// the non-pressure accelerations and dt (the CFL condition on particle speed, at most dt_cap, s). Returns
+/// the non-pressure accelerations and dt (the CFL condition on particle speed, at most `limit` (s), evened out
+/// to land on dt_cap (s) from now: landing_dt, pressure_solver.h). Returns
 /// false with `early` set when the step ends there (a blow-up, reported with the mean compression in
 /// `report`, or dt below solver.dt_min).
 template <int D>
-bool begin_projection_step(World<D>& w, NeighborList<D>& list, double dt_cap, double& dt, SolverReport& report,
+bool begin_projection_step(World<D>& w, NeighborList<D>& list, double limit, double dt_cap, double& dt, SolverReport& report,
                            StepResult& early) {
     w.sort_particles();
     list.build(w);
@@ -82,7 +83,7 @@ bool begin_projection_step(World<D>& w, NeighborList<D>& list, double dt_cap, do
         return false;
     }
     w.compute_non_pressure_accelerations();
-    dt = std::min(allowed_dt(w, 0.0), dt_cap);
+    dt = landing_dt(std::min(allowed_dt(w, 0.0), limit), dt_cap);
     if (dt < w.def.solver.dt_min) {
         early = integrate_step(w, dt);  // reports the too-short step
         return false;

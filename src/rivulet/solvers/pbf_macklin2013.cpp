@@ -86,7 +86,7 @@ public:
         add_wall_hydrostatic(w);
         const std::string bad = w.check_accelerations();
         if (!bad.empty()) return step_failure(w, bad);
-        const double dt = std::min(allowed_dt(w, 0.0), dt_cap);
+        const double dt = landing_dt(allowed_dt(w, 0.0), dt_cap);
         if (dt < w.def.solver.dt_min) {
             char msg[160];
             std::snprintf(msg, sizeof msg, "time step %.3g s fell below solver.dt_min = %.3g s", dt, w.def.solver.dt_min);

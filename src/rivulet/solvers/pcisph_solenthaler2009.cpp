@@ -85,7 +85,10 @@
 //    in the settled tank otherwise set it moving at 2.15 m/s (the control run: 0.039 m/s); now 0.75 to 1.15
 //    times the control. Since session 7 the warm start is scaled only after such a step: scaled on every
 //    step, it lost 9% of the steady pressure in each of the 10% growth steps of solvers/convergence_dt.h's
-//    limit, and the tank at rest then hit solver.max_iterations in 20 of 201 steps (now 0).
+//    limit, and the tank at rest then hit solver.max_iterations in 20 of 201 steps (now 0). Since session 10
+//    only after a remainder step (kRemainderStep): the last two steps before an output time are even
+//    (landing_dt, pressure_solver.h), and scaling after them too lost up to half the steady pressure at
+//    every frame.
 //  - The present error is capped at 1% of rho0 per step (start_density(), pressure_solver.h, as DFSPH):
 //    pressure_wave_2d (a block 11% compressed) blew up in the first step without it and runs to 2 s with it;
 //    the tank is unchanged; in the box-obstacle dam break the largest single compression is 8.1% / 8.8% at
@@ -109,6 +112,13 @@ namespace {
 constexpr double kSurfaceNeighbors = 0.75;
 // The steady solve stops at this share of solver.max_density_error (see the header comment).
 constexpr double kSteadyTolerance = 0.1;
+// A step shorter than this share of the allowed one is a remainder step (see the header comment): landing_dt
+// (pressure_solver.h) evens the steps before an output time out, so its steps are longer than half the
+// allowed step unless the output time is closer than that. Scaling the warm start after the evened steps as
+// well lost up to half the steady pressure at each output time: measured on pressure_wave_2d_rest with
+// frames every 5 ms, 1077 steps in 1 s at 0.133% mean compression (0.1% asked), the solve at
+// solver.max_iterations after 109 steps, against 690 steps and 0.099% without solver.adaptive_dt.
+constexpr double kRemainderStep = 0.5;
 constexpr float kGamma = 2.0f;     // mirrored boundary pressure factor of the core's pressure force
 
 /// |sum_j grad W|^2 + sum_j |grad W|^2 over a full rest lattice of the world's spacing around one particle
@@ -137,7 +147,7 @@ public:
         StepResult early;
         // dt: the CFL step, shortened after solves that did not converge (convergence_dt.h) and to land on an
         // output time (dt_cap); the density correction is scaled by dt over the CFL step (below).
-        if (!begin_projection_step(w, neighbors_, dt_limit_.cap(dt_cap), dt, this->report_, early)) return early;
+        if (!begin_projection_step(w, neighbors_, dt_limit_.limit(), dt_cap, dt, this->report_, early)) return early;
         const double dt_free = allowed_dt(w, 0.0);  // the step the CFL condition allows (dt may be shorter)
 
         const size_t n = w.fluid.size();
@@ -160,10 +170,10 @@ public:
         const std::vector<float>& rho = w.fluid.rho;
         std::vector<float>& p = w.fluid.p;
         std::vector<float>& steady = w.attribute(steady_);
-        // Warm start of the steady pressure, in full, or at most last dt / this dt after a step shortened to
-        // land on an output time (see the header comment).
+        // Warm start of the steady pressure, in full, or at most last dt / this dt after a remainder step, one
+        // shortened to under half the allowed step to land on an output time (see the header comment).
         const float warm = last_dt_ > 0.0f && last_landed_ ? std::min(last_dt_ / fdt, 1.0f) : 1.0f;
-        last_landed_ = dt_cap < dt_free && dt_cap < dt_limit_.limit();
+        last_landed_ = dt < kRemainderStep * std::min(dt_free, dt_limit_.limit());
         // Share of the present density error rho_i - rho0 this step corrects: dt / dt_free (see the header).
         const float fraction = static_cast<float>(std::min(1.0, dt / dt_free));
 

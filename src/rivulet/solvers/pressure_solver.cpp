@@ -156,7 +156,7 @@ StepResult finish_step(World<D>& world, double signal_speed, double dt_cap) {
                       dt, world.def.solver.dt_min, vmax, amax);
         return step_failure(world, msg);
     }
-    return integrate_step(world, std::min(dt, dt_cap));
+    return integrate_step(world, landing_dt(dt, dt_cap));
 }
 
 template StepResult step_failure<2>(const World<2>&, const std::string&);

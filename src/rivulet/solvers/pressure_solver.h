@@ -6,7 +6,7 @@
 //
 //     const rivulet::SolverEntry* e = rivulet::find_solver("wcsph");
 //     std::unique_ptr<rivulet::PressureSolver<2>> solver = e->make2(world);
-//     rivulet::StepResult r = solver->step(world, max_dt);
+//     rivulet::StepResult r = solver->step(world, time_to_next_frame);   // or +infinity: a free step
 #pragma once
 #include <algorithm>
 #include <cmath>
@@ -24,8 +24,9 @@ template <int D>
 class PressureSolver {
 public:
     virtual ~PressureSolver() = default;
-    /// Advances the world by one step no longer than dt_cap (s). On failure the world keeps its last good
-    /// state and the result says when and why.
+    /// Advances the world by one step. dt_cap (s) is the time left to a time the steps must land on (an
+    /// output time), +infinity for a free step; the step is at most dt_cap and evens out the steps before
+    /// it (landing_dt). On failure the world keeps its last good state and the result says when and why.
     virtual StepResult step(World<D>& world, double dt_cap) = 0;
     /// What the last step did.
     SolverReport report() const { return report_; }
@@ -100,6 +101,21 @@ void density_error(const World<D>& world, double& average, double& maximum);
 /// returns the mean compression.
 template <int D>
 std::string density_blowup(const World<D>& world, double& average);
+
+/// The step to take when dt_free (s) is allowed and dt_cap (s) is left to a time the steps must land on
+/// (+infinity: none): dt_cap when it is within reach, half of it when it is within two allowed steps, else
+/// dt_free. The last two steps before an output time are then even (each over half the allowed step) instead
+/// of a full step and a remainder as short as the arithmetic leaves it. A remainder step makes the projection
+/// solvers' warm starts wrong by the ratio of two consecutive steps: measured on pressure_wave_2d_rest with
+/// PCISPH and frames every 5 ms (dt_max 2 ms: steps of 2, 2 and 1 ms), the steady solve ended at
+/// solver.max_iterations after every remainder step (196 times in 1 s). Evening out all the steps to a far
+/// target instead (dt_cap / ceil(dt_cap / dt_free)) makes every step of a long Simulation::advance_to a
+/// shortened one. Free steps (dt_cap = +infinity) are unchanged.
+inline double landing_dt(double dt_free, double dt_cap) {
+    if (!(dt_free < dt_cap)) return dt_cap;           // lands in this step
+    if (dt_cap <= 2.0 * dt_free) return 0.5 * dt_cap;  // the first of two even steps
+    return dt_free;
+}
 
 /// The shared end of every solver's step: checks the accelerations, chooses dt from the common limits and
 /// the CFL condition dt <= cfl h / (signal_speed + v_max) (signal_speed = c0 for WCSPH, 0 for the
