@@ -190,6 +190,7 @@ public:
         const int iterations = density_solve(w, fdt, static_cast<float>(dt / dt_free), reached);
         dt_limit_.record(w.def.solver, dt, converged_ && div_converged, iterations);
         last_dt_ = fdt;
+        last_remainder_ = dt < kRemainderStep * std::min(dt_free, dt_limit_.limit());
 
         // Total pressure of the step for display and output; a = (v* - v) / dt for the integrator.
         const float inv_dt = 1.0f / fdt;
@@ -415,19 +416,25 @@ private:
     }
 
     // The divergence solver's warm start factor for a step dt. kappa^v is the steady pressure
-    // (dt-independent) plus the removal of the divergence left in v*, ~ 1/dt: after a step much shorter
-    // than this one (one that landed on an output time) the latter would be applied over the long step, so
-    // the warm start is scaled by min(1, dt_last / dt); a 1 us step in a tank at rest otherwise set it
-    // moving at 5x its settled speed.
-    float divergence_warm_start(float dt) const { return last_dt_ > 0.0f ? std::min(last_dt_ / dt, 1.0f) : 1.0f; }
+    // (dt-independent) plus the removal of the divergence left in v*, ~ 1/dt: after a remainder step (one
+    // under half the allowed step, to land on an output time: kRemainderStep, pressure_solver.h) the latter
+    // would be applied over the long step, so the warm start is then scaled by min(1, dt_last / dt); a 1 us
+    // step in a tank at rest otherwise set it moving at 5x its settled speed. Scaled after every shorter
+    // step (until session 10), it lost a share of the steady pressure at every frame and whenever the CFL
+    // step grew: pressure_wave_2d_rest with frames every 5 ms took 9.8 density iterations per step (0.102%
+    // mean compression in the frames), 3.0 (0.054%) scaled only after remainder steps; with one frame at
+    // 1 s 5.5 (0.050%) against 4.0 (0.007%).
+    float divergence_warm_start(float dt) const {
+        return last_remainder_ && last_dt_ > 0.0f ? std::min(last_dt_ / dt, 1.0f) : 1.0f;
+    }
 
     // The density solver's warm start factor for a step dt (kWallDensityWarmStart times it at walls).
-    // kappa ~ 1/dt^2 (a position correction over one step): last step's is rescaled to this dt so that the
-    // warm start asks for the same correction, at most as strong as kappa itself. Without it a short step
-    // (one that lands on an output time) followed by a full one applies its 1/dt^2-sized kappa over the
-    // long step: the dam break blew up that way at t = 0.82 s.
+    // kappa ~ 1/dt^2 (a position correction over one step): after a remainder step (above) it is rescaled
+    // to this dt so that the warm start asks for the same correction, at most as strong as kappa itself.
+    // Without it a short step (one that lands on an output time) followed by a full one applies its
+    // 1/dt^2-sized kappa over the long step: the dam break blew up that way at t = 0.82 s.
     float density_warm_start(float dt) const {
-        const float ratio = last_dt_ > 0.0f ? std::min(last_dt_ / dt, 1.0f) : 1.0f;
+        const float ratio = last_remainder_ && last_dt_ > 0.0f ? std::min(last_dt_ / dt, 1.0f) : 1.0f;
         return 0.5f * ratio * ratio;
     }
 
@@ -470,6 +477,7 @@ private:
     std::vector<double> partial_res_;   // per-chunk residual sums
     uint32_t min_neighbors_ = 0;
     float last_dt_ = 0.0f;              // dt of the last step (s), for the density warm start
+    bool last_remainder_ = false;       // the last step was a remainder step (kRemainderStep, pressure_solver.h)
     bool converged_ = true;             // the last solve() met its tolerance
     ConvergenceDtLimit dt_limit_;       // shortens the steps after solves that did not converge
 };

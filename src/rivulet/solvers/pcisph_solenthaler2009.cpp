@@ -88,7 +88,8 @@
 //    limit, and the tank at rest then hit solver.max_iterations in 20 of 201 steps (now 0). Since session 10
 //    only after a remainder step (kRemainderStep): the last two steps before an output time are even
 //    (landing_dt, pressure_solver.h), and scaling after them too lost up to half the steady pressure at
-//    every frame.
+//    every frame (pressure_wave_2d_rest with frames every 5 ms: 1077 steps in 1 s at 0.133% mean
+//    compression, 0.1% asked, the solve at solver.max_iterations after 109 steps; now 719 steps at 0.090%).
 //  - The present error is capped at 1% of rho0 per step (start_density(), pressure_solver.h, as DFSPH):
 //    pressure_wave_2d (a block 11% compressed) blew up in the first step without it and runs to 2 s with it;
 //    the tank is unchanged; in the box-obstacle dam break the largest single compression is 8.1% / 8.8% at
@@ -112,13 +113,6 @@ namespace {
 constexpr double kSurfaceNeighbors = 0.75;
 // The steady solve stops at this share of solver.max_density_error (see the header comment).
 constexpr double kSteadyTolerance = 0.1;
-// A step shorter than this share of the allowed one is a remainder step (see the header comment): landing_dt
-// (pressure_solver.h) evens the steps before an output time out, so its steps are longer than half the
-// allowed step unless the output time is closer than that. Scaling the warm start after the evened steps as
-// well lost up to half the steady pressure at each output time: measured on pressure_wave_2d_rest with
-// frames every 5 ms, 1077 steps in 1 s at 0.133% mean compression (0.1% asked), the solve at
-// solver.max_iterations after 109 steps, against 690 steps and 0.099% without solver.adaptive_dt.
-constexpr double kRemainderStep = 0.5;
 constexpr float kGamma = 2.0f;     // mirrored boundary pressure factor of the core's pressure force
 
 /// |sum_j grad W|^2 + sum_j |grad W|^2 over a full rest lattice of the world's spacing around one particle

@@ -112,10 +112,20 @@ std::string density_blowup(const World<D>& world, double& average);
 /// target instead (dt_cap / ceil(dt_cap / dt_free)) makes every step of a long Simulation::advance_to a
 /// shortened one. Free steps (dt_cap = +infinity) are unchanged.
 inline double landing_dt(double dt_free, double dt_cap) {
-    if (!(dt_free < dt_cap)) return dt_cap;           // lands in this step
+    // Within 1e-9 of dt_free counts as within reach: the time left after whole steps carries their rounding
+    // (0.005 s less ten steps of 0.5 ms is not exactly 0.5 ms).
+    if (!(dt_free * (1.0 + 1e-9) < dt_cap)) return dt_cap;  // lands in this step
     if (dt_cap <= 2.0 * dt_free) return 0.5 * dt_cap;  // the first of two even steps
     return dt_free;
 }
+
+/// A step shorter than this share of the step a solver allowed is a remainder step: one shortened to land on
+/// an output time closer than half a step (landing_dt makes every other landing step longer). The projection
+/// solvers scale their warm starts by dt_last / dt only after such a step: their pressures carry a part ~1/dt
+/// (the removal of the last step's divergence or compression) that a remainder step makes large, but
+/// scaled after every shorter-than-this step as well they lost a share of the steady pressure at every
+/// frame and whenever the CFL step grew (see each solver).
+constexpr double kRemainderStep = 0.5;
 
 /// The shared end of every solver's step: checks the accelerations, chooses dt from the common limits and
 /// the CFL condition dt <= cfl h / (signal_speed + v_max) (signal_speed = c0 for WCSPH, 0 for the
