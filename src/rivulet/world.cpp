@@ -414,7 +414,7 @@ size_t World<D>::add_attribute(float initial) {
 // returns sum_k weight_k W(r_k) summed pair by pair in k order (weight = 1 without `weights`), and where
 // asked stores F = W'(r)/r at factor[k - k0], or the gradient (x_i - x_j) F (0 for the particle itself)
 // per axis at grad[a].tail()[k - k0]; the stores are four lanes wide (the buffers hold 3 entries of room
-// past k1). The offsets are made from the per-axis positions as the distance test made them, so r, W and F are
+// past k1), with zero gradients in the lanes past k1 (the padding of the kept lists, list_pad_). The offsets are made from the per-axis positions as the distance test made them, so r, W and F are
 // the values the test's lanes would have given, to the bit.
 template <int D>
 float World<D>::listed_pairs_spline(const SoaPositions<D>& p, const uint32_t* index, uint32_t k0, uint32_t k1,
@@ -456,7 +456,7 @@ float World<D>::listed_pairs_spline(const SoaPositions<D>& p, const uint32_t* in
         for (int l = 0; l < 4; ++l) sum += w[l];  // pair by pair in list order
         if (factor) store4(factor + (k - k0), f);  // boundary pairs: r > 0, walls are apart from fluid
         if (grad) {
-            f = select4(r > r_min, f, zero);  // the particle itself: no gradient
+            f = select4((r > r_min) & lanes, f, zero);  // the particle itself and the lanes past k1: no gradient
             for (int a = 0; a < D; ++a) store4(g[a] + (k - k0), d[a] * f);
         }
     }
@@ -479,6 +479,7 @@ void World<D>::compute_density(bool cache_gradient_factors) {
         for (auto& axis : list_g_) std::vector<ListBuffer<float>>().swap(axis);
     }
     factors_stored_ = store;
+    list_pad_ = store ? 3u : 0u;
     if (cache_gradient_factors) {  // one (possibly empty) factor buffer per chunk, for the visitors' pointers
         boundary_list_f_.resize(chunk_count(n, kGrain));
     }
@@ -535,15 +536,24 @@ void World<D>::compute_density(bool cache_gradient_factors) {
                 // (every lane a hit; about half of the candidate groups have one) and the sums pair by pair
                 // in list order, which is the candidates' order, as before.
                 const uint32_t k0 = static_cast<uint32_t>(list.size());
-                list.reserve_more(fluid_ranges.candidates + 3);
+                list.reserve_more(fluid_ranges.candidates + (store ? 4 : 3));  // 4: the padding's store below
                 list.resize_to(list.size() + list_hits(fluid_soa_, fluid_ranges, xi, H2, list.tail()));
                 const uint32_t k1 = static_cast<uint32_t>(list.size());
                 if (store)
                     for (int a = 0; a < D; ++a) lg[a].reserve_more(k1 - lg[a].size() + 3);
                 fluid_sum = listed_pairs_spline(fluid_soa_, list.data(), k0, k1, xi, nullptr, nullptr, store ? lg : nullptr);
-                if (store)
-                    for (int a = 0; a < D; ++a) lg[a].resize_to(k1);
                 list_end_[i] = k1;
+                if (store) {
+                    // Padded to a whole group of four (list_pad_; k0 is a multiple of four from the chunk
+                    // start) with entries (i, zero gradient): the spline's last group stored the zeros, one
+                    // four-lane store here the indices, without a branch on the count. The sweeps then run
+                    // whole groups only; list_end_ keeps k1.
+                    const uint32_t k1p = (k1 + 3u) & ~3u;
+                    const i32x4 self = splat4i(static_cast<int32_t>(i));
+                    std::memcpy(list.tail(), &self, sizeof self);
+                    list.resize_to(k1p);
+                    for (int a = 0; a < D; ++a) lg[a].resize_to(k1p);
+                }
                 const uint32_t b0 = static_cast<uint32_t>(blist.size());
                 blist.reserve_more(boundary_ranges.candidates + 3);
                 blist.resize_to(blist.size() + list_hits(boundary.soa, boundary_ranges, xi, H2, blist.tail()));

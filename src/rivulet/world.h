@@ -198,7 +198,7 @@ public:
             for_each_fluid_neighbor(fluid.x[i], f);
             return;
         }
-        visit_listed(list_chunks_[i / kGrain].data(), list_end_, i, fluid.x.data(), f);
+        visit_listed(list_chunks_[i / kGrain].data(), fluid_list_begin(i), list_end_[i], i, fluid.x.data(), f);
     }
     /// Calls f(b, xib, r2) for the boundary neighbours b of fluid particle i, in the order
     /// for_each_boundary_neighbor visits them, from the list compute_density() built (grid query without one).
@@ -208,7 +208,8 @@ public:
             for_each_boundary_neighbor(fluid.x[i], f);
             return;
         }
-        visit_listed(boundary_list_chunks_[i / kGrain].data(), boundary_list_end_, i, boundary.x.data(), f);
+        visit_listed(boundary_list_chunks_[i / kGrain].data(), boundary_list_begin(i), boundary_list_end_[i], i,
+                     boundary.x.data(), f);
     }
     /// True when the listed pairs come with the exact F = W'(r) / r (compute_density(true), lists still
     /// valid): kept per pair, or recomputed from the offset at each visit with solver.cache_gradients = false
@@ -223,14 +224,14 @@ public:
             const uint32_t* index = list_chunks_[chunk].data();
             const float* g[D];
             for (int d = 0; d < D; ++d) g[d] = list_g_[d][chunk].data();
-            for (uint32_t k = i % kGrain == 0 ? 0u : list_end_[i - 1], e = list_end_[i]; k < e; ++k) {
+            for (uint32_t k = fluid_list_begin(i), e = list_end_[i]; k < e; ++k) {
                 Vec<D> gk;
                 for (int d = 0; d < D; ++d) gk[d] = g[d][k];
                 f(index[k], gk);
             }
             return;
         }
-        visit_factors(list_chunks_[i / kGrain].data(), nullptr, list_end_, i, fluid.x.data(),
+        visit_factors(list_chunks_[i / kGrain].data(), nullptr, fluid_list_begin(i), list_end_[i], i, fluid.x.data(),
                       [&](uint32_t j, const Vec<D>& xij, float fk) { f(j, xij * fk); });
     }
     /// Calls f(j, g) for the listed fluid neighbours of fluid particle i four at a time (cached factors
@@ -238,7 +239,8 @@ public:
     /// four gradients grad_i W_ij = (x_i - x_j) F. i itself is among them (zero gradient), and a last group
     /// of fewer than four is padded with zero-gradient lanes whose index is valid. With the factors kept
     /// (solver.cache_gradients) the gradients are read as made by compute_density() (three loads per
-    /// group, no gather of x_j), else made from the offsets and factors as for_each_listed_fluid_pair4's.
+    /// group, no gather of x_j; the lists are padded to whole groups there), else made from the offsets and
+    /// factors as for_each_listed_fluid_pair4's.
     template <class F>
     void for_each_listed_fluid_gradient4(size_t i, F&& f) const {
         if (!factors_stored_) {
@@ -252,63 +254,56 @@ public:
         for_each_kept_fluid_gradient4(i, f);
     }
     /// for_each_listed_fluid_gradient4 where the gradients are kept (solver.cache_gradients): for a pass
-    /// that chooses its path once, not per particle.
+    /// that chooses its path once, not per particle. Whole groups only: compute_density() pads each
+    /// particle's kept list to a multiple of four with entries (i, zero gradient), which add exact zeros
+    /// where the masked last group of fewer than four added them before (the same sums, to the bit).
     template <class F>
     void for_each_kept_fluid_gradient4(size_t i, F&& f) const {
         const size_t chunk = i / kGrain;
         const uint32_t* index = list_chunks_[chunk].data();
         const float* gs[D];
         for (int d = 0; d < D; ++d) gs[d] = list_g_[d][chunk].data();
-        uint32_t k = i % kGrain == 0 ? 0u : list_end_[i - 1];
-        const uint32_t e = list_end_[i];
+        const uint32_t e = padded_list_end(i);
         f32x4 g[D];
-        for (; k + 4 <= e; k += 4) {
+        for (uint32_t k = fluid_list_begin(i); k < e; k += 4) {
             for (int d = 0; d < D; ++d) g[d] = load4(gs[d] + k);
             f(index + k, static_cast<const f32x4(&)[D]>(g));
         }
-        if (k == e) return;
-        // The lanes past e read the next particles' entries or the buffers' room past the end
-        // (compute_density() keeps 3 entries there), masked off without a branch: indices replaced by the
-        // first one's, gradients by 0.
-        uint32_t j[4];
-        const i32x4 lanes = tail_lanes(index + k, e - k, j);
-        const f32x4 zero = splat4(0.0f);
-        for (int d = 0; d < D; ++d) g[d] = select4(lanes, load4(gs[d] + k), zero);
-        f(static_cast<const uint32_t*>(j), static_cast<const f32x4(&)[D]>(g));
     }
     /// Calls f(j, x_i - x_j, F_ij) for the listed fluid neighbours j of fluid particle i, i itself included
     /// (x_ii = 0, F_ii = 0) (cached factors only).
     template <class F>
     void for_each_listed_fluid_pair(size_t i, F&& f) const {
-        visit_factors(list_chunks_[i / kGrain].data(), nullptr, list_end_, i, fluid.x.data(), f);
+        visit_factors(list_chunks_[i / kGrain].data(), nullptr, fluid_list_begin(i), list_end_[i], i, fluid.x.data(), f);
     }
     /// Calls f(b, grad_i W_ib) for the boundary neighbours b of fluid particle i (cached factors only).
     template <class F>
     void for_each_listed_boundary_gradient(size_t i, F&& f) const {
-        visit_factors(boundary_list_chunks_[i / kGrain].data(), factors_stored_ ? boundary_list_f_[i / kGrain].data() : nullptr, boundary_list_end_, i,
-                      boundary.x.data(), [&](uint32_t b, const Vec<D>& xib, float fk) { f(b, xib * fk); });
+        visit_factors(boundary_list_chunks_[i / kGrain].data(), factors_stored_ ? boundary_list_f_[i / kGrain].data() : nullptr,
+                      boundary_list_begin(i), boundary_list_end_[i], i, boundary.x.data(),
+                      [&](uint32_t b, const Vec<D>& xib, float fk) { f(b, xib * fk); });
     }
     /// Calls f(j, dx, F) for the listed fluid neighbours of fluid particle i four at a time (cached factors
     /// only), for vectorised sweeps (math/simd.h): j points at four neighbour indices, dx[d] holds their four
     /// x_i - x_j components and F their four F = W'(r)/r, so grad_i W = dx F lane by lane. i itself is
     /// among them (dx = 0, F = 0), and a last group of fewer than four is padded with F = 0 lanes whose
-    /// index is valid: sums of gradient terms need no test.
+    /// index is valid: sums of gradient terms need no test. (Where the lists are padded to whole groups,
+    /// with solver.cache_gradients, the padding entries are i itself: dx = 0, F = 0.)
     template <class F>
     void for_each_listed_fluid_pair4(size_t i, F&& f) const {
-        visit_pairs4(list_chunks_[i / kGrain].data(), nullptr, list_end_, i, fluid.x.data(), f);
+        visit_pairs4(list_chunks_[i / kGrain].data(), nullptr, fluid_list_begin(i), padded_list_end(i), i, fluid.x.data(), f);
     }
     /// The same for the boundary neighbours of fluid particle i (indices into the boundary arrays).
     template <class F>
     void for_each_listed_boundary_pair4(size_t i, F&& f) const {
-        visit_pairs4(boundary_list_chunks_[i / kGrain].data(), factors_stored_ ? boundary_list_f_[i / kGrain].data() : nullptr, boundary_list_end_,
-                     i, boundary.x.data(), f);
+        visit_pairs4(boundary_list_chunks_[i / kGrain].data(), factors_stored_ ? boundary_list_f_[i / kGrain].data() : nullptr,
+                     boundary_list_begin(i), boundary_list_end_[i], i, boundary.x.data(), f);
     }
-    /// Number of listed fluid (self included) and boundary neighbours of fluid particle i (valid lists only).
-    uint32_t listed_fluid_count(size_t i) const { return list_end_[i] - (i % kGrain == 0 ? 0u : list_end_[i - 1]); }
+    /// Number of listed fluid (self included) and boundary neighbours of fluid particle i (valid lists only;
+    /// the padding of the kept lists is not counted).
+    uint32_t listed_fluid_count(size_t i) const { return list_end_[i] - fluid_list_begin(i); }
     /// See listed_fluid_count.
-    uint32_t listed_boundary_count(size_t i) const {
-        return boundary_list_end_[i] - (i % kGrain == 0 ? 0u : boundary_list_end_[i - 1]);
-    }
+    uint32_t listed_boundary_count(size_t i) const { return boundary_list_end_[i] - boundary_list_begin(i); }
     /// True while the fluid neighbour lists match the positions (from compute_density() until particles
     /// move through sort_particles(), kick_drift() or undo_kick_drift()). A solver that moves particles
     /// itself calls sort_particles() or compute_density() before the force passes, as every solver does.
@@ -338,9 +333,9 @@ private:
     // Calls f(j, x_i - x_j, r2) for every listed pair of fluid particle i (all within H: the lists are only
     // used while the positions they were built from hold).
     template <class F>
-    void visit_listed(const uint32_t* index, const std::vector<uint32_t>& ends, size_t i, const Vec<D>* xs, F& f) const {
+    void visit_listed(const uint32_t* index, uint32_t b, uint32_t e, size_t i, const Vec<D>* xs, F& f) const {
         const Vec<D> xi = fluid.x[i];
-        for (uint32_t k = i % kGrain == 0 ? 0u : ends[i - 1], e = ends[i]; k < e; ++k) {
+        for (uint32_t k = b; k < e; ++k) {
             const uint32_t j = index[k];
             const Vec<D> xij = xi - xs[j];
             f(j, xij, length_squared(xij));
@@ -350,10 +345,9 @@ private:
     // (x_ii = 0 and F_ii = 0: a zero gradient; skipping it cost a branch per pair and a mispredict per
     // particle in every sweep).
     template <class F>
-    void visit_factors(const uint32_t* index, const float* factor, const std::vector<uint32_t>& ends, size_t i,
-                       const Vec<D>* xs, F&& f) const {
+    void visit_factors(const uint32_t* index, const float* factor, uint32_t b, uint32_t e, size_t i, const Vec<D>* xs,
+                       F&& f) const {
         const Vec<D> xi = fluid.x[i];
-        const uint32_t b = i % kGrain == 0 ? 0u : ends[i - 1], e = ends[i];
         if (factor) {
             for (uint32_t k = b; k < e; ++k) f(index[k], xi - xs[index[k]], factor[k]);
         } else {
@@ -374,16 +368,16 @@ private:
     // Four listed pairs at a time for the vectorised sweeps: f(j, dx, F) with j pointing at four neighbour
     // indices, dx their offsets x_i - x_j per axis and F their factors (kept, or recomputed from dx). A last
     // group of fewer than four is padded with copies of its first entry with F = 0 (a zero gradient; the
-    // index stays valid for the array it indexes).
+    // index stays valid for the array it indexes). Entries [b, e) of index (and factor).
     template <class F>
-    void visit_pairs4(const uint32_t* index, const float* factor, const std::vector<uint32_t>& ends, size_t i,
-                      const Vec<D>* xs, F&& f) const {
-        if (factor) visit_pairs4_as<true>(index, factor, ends, i, xs, f);
-        else visit_pairs4_as<false>(index, factor, ends, i, xs, f);
+    void visit_pairs4(const uint32_t* index, const float* factor, uint32_t b, uint32_t e, size_t i, const Vec<D>* xs,
+                      F&& f) const {
+        if (factor) visit_pairs4_as<true>(index, factor, b, e, i, xs, f);
+        else visit_pairs4_as<false>(index, factor, b, e, i, xs, f);
     }
     template <bool stored, class F>
-    void visit_pairs4_as(const uint32_t* index, const float* factor, const std::vector<uint32_t>& ends, size_t i,
-                         const Vec<D>* xs, F&& f) const {
+    void visit_pairs4_as(const uint32_t* index, const float* factor, uint32_t b, uint32_t e, size_t i, const Vec<D>* xs,
+                         F&& f) const {
         f32x4 xi[D];
         for (int d = 0; d < D; ++d) xi[d] = splat4(fluid.x[i][d]);
         const f32x4 zero = splat4(0.0f), r_min = splat4(1e-12f * c.H);
@@ -400,8 +394,7 @@ private:
             }
             f(j, dx, fk);
         };
-        uint32_t k = i % kGrain == 0 ? 0u : ends[i - 1];
-        const uint32_t e = ends[i];
+        uint32_t k = b;
         const i32x4 all = i32x4{-1, -1, -1, -1};
         for (; k + 4 <= e; k += 4) group(index + k, stored ? load4(factor + k) : zero, all);
         if (k == e) return;
@@ -421,6 +414,14 @@ private:
         std::memcpy(j, &idx, sizeof j);
         return lanes;
     }
+    // Where fluid particle i's list entries begin in its chunk's buffers: the previous particle's end, rounded
+    // up to a whole group of four where the lists are padded (list_pad_ = 3), or a chunk start.
+    uint32_t fluid_list_begin(size_t i) const {
+        return i % kGrain == 0 ? 0u : (list_end_[i - 1] + list_pad_) & ~list_pad_;
+    }
+    // The end of fluid particle i's entries with its padding (its true end where the lists are not padded).
+    uint32_t padded_list_end(size_t i) const { return (list_end_[i] + list_pad_) & ~list_pad_; }
+    uint32_t boundary_list_begin(size_t i) const { return i % kGrain == 0 ? 0u : boundary_list_end_[i - 1]; }
     void compute_artificial_viscosity_cached(bool from_gradients);
     float listed_pairs_spline(const SoaPositions<D>& p, const uint32_t* index, uint32_t k0, uint32_t k1, const Vec<D>& xi,
                               const float* weights, float* factor, ListBuffer<float>* grad) const;
@@ -436,7 +437,14 @@ private:
     // atomics, capacity kept from step to step) and, per particle, the end of its entries in its chunk's
     // buffer (its begin is the previous particle's end, or 0 at a chunk start).
     std::vector<ListBuffer<uint32_t>> list_chunks_;
+    // (list_end_ holds the true ends: counts and the pair-by-pair visitors never see the padding.)
     std::vector<uint32_t> list_end_;
+    // 3 where each particle's fluid list is padded to a multiple of four entries (from a chunk start) with
+    // entries (i, zero gradient), 0 where it is not. Padded where the gradients are kept (factors_stored_),
+    // so that the sweeps run whole groups of four only, without the masked last group (a lane mask and a
+    // select per axis per particle and sweep); the memory mode (solver.cache_gradients = false) keeps its
+    // 4 B per pair.
+    uint32_t list_pad_ = 0;
     std::vector<ListBuffer<uint32_t>> boundary_list_chunks_;  // the same for boundary neighbours
     std::vector<uint32_t> boundary_list_end_;
     SoaPositions<D> fluid_soa_;  // fluid.x per axis, refreshed by compute_density()
