@@ -681,7 +681,8 @@ void World<D>::compute_artificial_viscosity_cached(bool from_gradients) {
                                });
             }
             Vec<D> ai = c.gravity;
-            for (int d = 0; d < D; ++d) ai[d] += sum4(acc[d]);
+            const f32x4 sums = sum4_each(acc);  // sum4 of each axis, to the bit
+            for (int d = 0; d < D; ++d) ai[d] += sums[d];
             fluid.a[i] = ai;
         }
     });
@@ -788,7 +789,8 @@ void World<D>::add_pressure_accelerations() {
                 for (int d = 0; d < D; ++d) acc[d] += dx[d] * w;
             });
             Vec<D> ai = fluid.a[i];
-            for (int d = 0; d < D; ++d) ai[d] += sum4(acc[d]);
+            const f32x4 sums = sum4_each(acc);  // sum4 of each axis, to the bit
+            for (int d = 0; d < D; ++d) ai[d] += sums[d];
             fluid.a[i] = ai;
         }
     });

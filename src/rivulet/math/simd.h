@@ -61,6 +61,24 @@ inline f32x4 select4(i32x4 m, f32x4 a, f32x4 b) {
 /// Sum of the four lanes.
 inline float sum4(f32x4 v) { return (v[0] + v[1]) + (v[2] + v[3]); }
 
+/// The sums of the lanes of a, b, c and d in lanes 0 to 3: lane 0 is sum4(a), and so on, each added in
+/// sum4's order ((v0 + v1) + (v2 + v3)), so the same values to the bit. A transpose of the pairwise sums:
+/// 4 shuffles and 3 adds for the four sums instead of 3 shuffles and 3 adds for each.
+inline f32x4 sum4x4(f32x4 a, f32x4 b, f32x4 c, f32x4 d) {
+    // (a0 + a1, a2 + a3, b0 + b1, b2 + b3) and the same for c, d
+    const f32x4 ab = __builtin_shufflevector(a, b, 0, 2, 4, 6) + __builtin_shufflevector(a, b, 1, 3, 5, 7);
+    const f32x4 cd = __builtin_shufflevector(c, d, 0, 2, 4, 6) + __builtin_shufflevector(c, d, 1, 3, 5, 7);
+    return __builtin_shufflevector(ab, cd, 0, 2, 4, 6) + __builtin_shufflevector(ab, cd, 1, 3, 5, 7);
+}
+
+/// sum4 of each of v[0], ..., v[D - 1] (D <= 4) in lanes 0 to D - 1 (the others 0), to the bit.
+template <int D>
+inline f32x4 sum4_each(const f32x4 (&v)[D]) {
+    static_assert(D >= 1 && D <= 4, "at most four sums");
+    const f32x4 zero = f32x4{0.0f, 0.0f, 0.0f, 0.0f};
+    return sum4x4(v[0], D > 1 ? v[1 % D] : zero, D > 2 ? v[2 % D] : zero, D > 3 ? v[3 % D] : zero);
+}
+
 /// The four floats s[j[0]], ..., s[j[3]].
 inline f32x4 gather4(const float* s, const uint32_t* j) { return f32x4{s[j[0]], s[j[1]], s[j[2]], s[j[3]]}; }
 

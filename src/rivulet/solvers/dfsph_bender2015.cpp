@@ -247,8 +247,12 @@ private:
                     }
                 });
                 Vec<D> gf{}, gb{};
-                for (int d = 0; d < D; ++d) gf[d] = m * sum4(gf4[d]);
-                const float sq = m * m * sum4(sq4);
+                f32x4 parts[D + 1];  // the four-lane sums of the gradients per axis and of their squares
+                for (int d = 0; d < D; ++d) parts[d] = gf4[d];
+                parts[D] = sq4;
+                const f32x4 sums = sum4_each(parts);  // sum4 of each, to the bit
+                for (int d = 0; d < D; ++d) gf[d] = m * sums[d];
+                const float sq = m * m * sums[D];
                 Vec<D> hydro{};
                 const Vec<D> xi = w.fluid.x[i];
                 const float pi = std::max(w.fluid.p[i], 0.0f);
@@ -299,7 +303,8 @@ private:
                     for (int d = 0; d < D; ++d) acc[d] += g[d] * sum;
                 });
                 Vec<D> dv = gb_[i] * (2.0f * ki);
-                for (int d = 0; d < D; ++d) dv[d] += m * sum4(acc[d]);
+                const f32x4 sums = sum4_each(acc);  // sum4 of each axis, to the bit
+                for (int d = 0; d < D; ++d) dv[d] += m * sums[d];
                 u[i].v -= dv * dt;
             }
         });
