@@ -362,12 +362,20 @@ private:
                 for (size_t i = b; i < e; i += 4) {
                     const size_t count = std::min<size_t>(4, e - i);
                     f32x4 s = no_source, a4 = zero, k4 = zero, d4 = zero, r4 = splat4(1.0f);
-                    for (size_t l = 0; l < count; ++l) {
-                        s[l] = source(i + l);
-                        a4[l] = alpha_[i + l];
-                        k4[l] = kappa[i + l];
-                        d4[l] = dk_[i + l];
-                        r4[l] = w.fluid.rho[i + l];
+                    if (count == 4) {  // every group but a last one of n: four-lane loads
+                        for (size_t l = 0; l < 4; ++l) s[l] = source(i + l);
+                        a4 = load4(alpha_.data() + i);
+                        k4 = load4(kappa.data() + i);
+                        d4 = load4(dk_.data() + i);
+                        r4 = load4(w.fluid.rho.data() + i);
+                    } else {
+                        for (size_t l = 0; l < count; ++l) {
+                            s[l] = source(i + l);
+                            a4[l] = alpha_[i + l];
+                            k4[l] = kappa[i + l];
+                            d4[l] = dk_[i + l];
+                            r4[l] = w.fluid.rho[i + l];
+                        }
                     }
                     const i32x4 active = s != no_source;
                     // dk_ still holds this particle's last increment (or its warm start): an increment
@@ -384,13 +392,21 @@ private:
                     const f32x4 dk = (target - k4) / r4;
                     const f32x4 compression = select4(s < zero, zero, s);  // max(s, 0)
                     const f32x4 residual_i = select4(target > zero, select4(s < zero, -s, s), compression);
-                    for (size_t l = 0; l < count; ++l) {
-                        dk_[i + l] = dk[l];
-                        kappa[i + l] = target[l];
-                        if (active[l]) {
-                            sum += compression[l];
-                            res += residual_i[l];
+                    // An inactive lane (no source, or past e) has target 0 and s = kNoSource < 0, so its
+                    // compression and residual are +0: added in lane order without a test, they leave the
+                    // sums (>= +0) as they were, to the bit.
+                    if (count == 4) {
+                        store4(dk_.data() + i, dk);
+                        store4(kappa.data() + i, target);
+                    } else {
+                        for (size_t l = 0; l < count; ++l) {
+                            dk_[i + l] = dk[l];
+                            kappa[i + l] = target[l];
                         }
+                    }
+                    for (size_t l = 0; l < 4; ++l) {
+                        sum += compression[l];
+                        res += residual_i[l];
                     }
                 }
                 partial_[b / kGrain] = sum;
@@ -450,7 +466,7 @@ private:
         // Particles with a deficient neighbourhood (free surface) get no divergence pressure.
         return solve(w, vs_, w.attribute(kappa_v_), dt, 1.0f / dt, w.def.solver.max_divergence_error * rho0 / dt,
                      1, std::max(1, w.def.solver.max_iterations),
-                     [&](size_t i) { return neighbors_.count(i) < min_neighbors_ ? kNoSource : density_rate(w, i, v); },
+                     [&](size_t i) __attribute__((always_inline)) { return neighbors_.count(i) < min_neighbors_ ? kNoSource : density_rate(w, i, v); },
                      error);
     }
 
@@ -466,7 +482,7 @@ private:
         const int it = solve(w, vs_, w.attribute(kappa_), dt, 1.0f / (dt * dt),
                              w.def.solver.max_density_error * rho0,
                              min_iterations, max_iterations,
-                             [&](size_t i) { return fraction * (start_density(w.fluid.rho[i], rho0) - rho0) + dt * density_rate(w, i, vs_); }, error);
+                             [&](size_t i) __attribute__((always_inline)) { return fraction * (start_density(w.fluid.rho[i], rho0) - rho0) + dt * density_rate(w, i, vs_); }, error);
         reached = error / rho0;
         return it;
     }
