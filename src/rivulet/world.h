@@ -215,6 +215,8 @@ public:
     /// valid): kept per pair, or recomputed from the offset at each visit with solver.cache_gradients = false
     /// (the same values).
     bool gradient_factors_cached() const { return list_valid_ && exact_factors_; }
+    /// True when the listed fluid pairs' gradients are kept per pair (solver.cache_gradients; valid lists).
+    bool gradients_kept() const { return list_valid_ && factors_stored_; }
     /// Calls f(j, grad_i W_ij) for the listed fluid neighbours j of fluid particle i, i itself included with a
     /// zero gradient (cached factors only).
     template <class F>
@@ -268,6 +270,33 @@ public:
         for (uint32_t k = fluid_list_begin(i); k < e; k += 4) {
             for (int d = 0; d < D; ++d) g[d] = load4(gs[d] + k);
             f(index + k, static_cast<const f32x4(&)[D]>(g));
+        }
+    }
+    /// for_each_kept_fluid_gradient4 for the particles b, ..., e - 1 of one kGrain chunk in order (as
+    /// parallel_for's ranges with grain kGrain come): f(i, each) per particle, where each(g4) calls
+    /// g4(j, g) for i's groups as for_each_kept_fluid_gradient4(i, g4) does. The chunk's buffers are looked
+    /// up once and each particle's entries begin where the last one's (padded) end: fewer instructions per
+    /// particle than a lookup per particle.
+    template <class F>
+    void for_each_kept_fluid_gradient4_in(size_t b, size_t e, F&& f) const {
+        if (b >= e) return;
+        const size_t chunk = b / kGrain;
+        const uint32_t* index = list_chunks_[chunk].data();
+        const float* gs[D];
+        for (int d = 0; d < D; ++d) gs[d] = list_g_[d][chunk].data();
+        const uint32_t* ends = list_end_.data();
+        uint32_t k = fluid_list_begin(b);
+        for (size_t i = b; i < e; ++i) {
+            const uint32_t ke = (ends[i] + 3u) & ~3u;  // the kept lists are padded (list_pad_ = 3)
+            auto each = [&](auto&& g4) {
+                f32x4 g[D];
+                for (uint32_t kk = k; kk < ke; kk += 4) {
+                    for (int d = 0; d < D; ++d) g[d] = load4(gs[d] + kk);
+                    g4(index + kk, static_cast<const f32x4(&)[D]>(g));
+                }
+            };
+            f(i, each);
+            k = ke;
         }
     }
     /// Calls f(j, x_i - x_j, F_ij) for the listed fluid neighbours j of fluid particle i, i itself included

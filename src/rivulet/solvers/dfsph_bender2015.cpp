@@ -276,12 +276,14 @@ private:
 
     // Drho_i/Dt for velocities u (fluid and boundary neighbours). Always inlined into the solves' update (GCC
     // kept it a call per particle: -1.5% instructions inlined, results identical to the bit).
-    __attribute__((always_inline)) float density_rate(const World<D>& w, size_t i, const std::vector<Padded<Vec<D>>>& u) const {
+    template <class Each>
+    __attribute__((always_inline)) float density_rate(const World<D>& w, size_t i, const std::vector<Padded<Vec<D>>>& u,
+                                                      Each&& each) const {
         const float m = w.c.mass;
         const Vec<D> ui = u[i].v;
         f32x4 ui4[D], s = splat4(0.0f);
         for (int d = 0; d < D; ++d) ui4[d] = splat4(ui[d]);
-        neighbors_.for_fluid4(i, [&](const uint32_t* j, const f32x4 (&g)[D]) {
+        each([&](const uint32_t* j, const f32x4 (&g)[D]) {
             f32x4 uj[D];
             gather4<D>(u.data(), j, uj);
             for (int d = 0; d < D; ++d) s += (ui4[d] - uj[d]) * g[d];
@@ -294,11 +296,12 @@ private:
     void apply(World<D>& w, std::vector<Padded<Vec<D>>>& u, float dt) {
         const float m = w.c.mass;
         parallel_for(*w.jobs, w.fluid.size(), kGrain, [&](size_t b, size_t e) {
-            for (size_t i = b; i < e; ++i) {
+            // The chunk's lists looked up once, not per particle (-1.8% instructions per step).
+            neighbors_.for_fluid4_in(b, e, [&](size_t i, auto&& each) {
                 const float ki = dk_[i];
                 const f32x4 ki4 = splat4(ki);
                 f32x4 acc[D] = {};
-                neighbors_.for_fluid4(i, [&](const uint32_t* j, const f32x4 (&g)[D]) {
+                each([&](const uint32_t* j, const f32x4 (&g)[D]) {
                     const f32x4 sum = ki4 + gather4(dk_.data(), j);
                     for (int d = 0; d < D; ++d) acc[d] += g[d] * sum;
                 });
@@ -306,7 +309,7 @@ private:
                 const f32x4 sums = sum4_each(acc);  // sum4 of each axis, to the bit
                 for (int d = 0; d < D; ++d) dv[d] += m * sums[d];
                 u[i].v -= dv * dt;
-            }
+            });
         });
     }
 
@@ -330,7 +333,7 @@ private:
     }
 
     // One of the two solvers: relaxed Jacobi on kappa (one unknown per particle) with the projection
-    // kappa >= 0. source(i) returns the signed residual s_i in the unit of the solver's error (kg/m^3 for
+    // kappa >= 0. source(i, each) returns the signed residual s_i in the unit of the solver's error (kg/m^3 for
     // the density solver, kg/(m^3 s) for the divergence solver), to_kappa converts it into the kappa change
     // that would cancel it alone (s alpha / dt^2, resp. s alpha / dt). The error is the mean of max(s, 0).
     // kappa arrives warm-started (warm_start() for every particle, by the caller's pass before) and is never
@@ -359,18 +362,22 @@ private:
             const f32x4 omega4 = splat4(omega);
             parallel_for(*w.jobs, n, kGrain, [&](size_t b, size_t e) {
                 double sum = 0.0, res = 0.0;
+                // The sources of the chunk first (they read u and rho, not kappa or dk_), in one sweep of
+                // its lists looked up once (NeighborList::for_fluid4_in).
+                float sources[kGrain];
+                neighbors_.for_fluid4_in(b, e, [&](size_t i, auto&& each) { sources[i - b] = source(i, each); });
                 for (size_t i = b; i < e; i += 4) {
                     const size_t count = std::min<size_t>(4, e - i);
                     f32x4 s = no_source, a4 = zero, k4 = zero, d4 = zero, r4 = splat4(1.0f);
                     if (count == 4) {  // every group but a last one of n: four-lane loads
-                        for (size_t l = 0; l < 4; ++l) s[l] = source(i + l);
+                        s = load4(sources + (i - b));
                         a4 = load4(alpha_.data() + i);
                         k4 = load4(kappa.data() + i);
                         d4 = load4(dk_.data() + i);
                         r4 = load4(w.fluid.rho.data() + i);
                     } else {
                         for (size_t l = 0; l < count; ++l) {
-                            s[l] = source(i + l);
+                            s[l] = sources[i + l - b];
                             a4[l] = alpha_[i + l];
                             k4[l] = kappa[i + l];
                             d4[l] = dk_[i + l];
@@ -466,7 +473,9 @@ private:
         // Particles with a deficient neighbourhood (free surface) get no divergence pressure.
         return solve(w, vs_, w.attribute(kappa_v_), dt, 1.0f / dt, w.def.solver.max_divergence_error * rho0 / dt,
                      1, std::max(1, w.def.solver.max_iterations),
-                     [&](size_t i) __attribute__((always_inline)) { return neighbors_.count(i) < min_neighbors_ ? kNoSource : density_rate(w, i, v); },
+                     [&](size_t i, auto&& each) __attribute__((always_inline)) {
+                         return neighbors_.count(i) < min_neighbors_ ? kNoSource : density_rate(w, i, v, each);
+                     },
                      error);
     }
 
@@ -482,7 +491,9 @@ private:
         const int it = solve(w, vs_, w.attribute(kappa_), dt, 1.0f / (dt * dt),
                              w.def.solver.max_density_error * rho0,
                              min_iterations, max_iterations,
-                             [&](size_t i) __attribute__((always_inline)) { return fraction * (start_density(w.fluid.rho[i], rho0) - rho0) + dt * density_rate(w, i, vs_); }, error);
+                             [&](size_t i, auto&& each) __attribute__((always_inline)) {
+                                 return fraction * (start_density(w.fluid.rho[i], rho0) - rho0) + dt * density_rate(w, i, vs_, each);
+                             }, error);
         reached = error / rho0;
         return it;
     }

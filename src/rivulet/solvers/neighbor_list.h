@@ -54,6 +54,17 @@ public:
     /// than four come with zero gradients (and valid indices).
     template <class F>
     void for_fluid4(size_t i, F&& f) const { world_->for_each_listed_fluid_gradient4(i, f); }
+    /// for_fluid4 for the particles [b, e) of one parallel_for chunk (grain kGrain) in order: f(i, each),
+    /// each(g4) calling g4(j, g) for i's groups (World::for_each_kept_fluid_gradient4_in where the gradients
+    /// are kept, else for_fluid4 per particle).
+    template <class F>
+    void for_fluid4_in(size_t b, size_t e, F&& f) const {
+        if (world_->gradients_kept()) {
+            world_->for_each_kept_fluid_gradient4_in(b, e, f);
+            return;
+        }
+        for (size_t i = b; i < e; ++i) f(i, [&](auto&& g4) { world_->for_each_listed_fluid_gradient4(i, g4); });
+    }
     /// Calls f(b, grad_i W_ib) for every boundary neighbour b.
     template <class F>
     void for_boundary(size_t i, F&& f) const { world_->for_each_listed_boundary_gradient(i, f); }
