@@ -284,10 +284,9 @@ public:
         const uint32_t* index = list_chunks_[chunk].data();
         const float* gs[D];
         for (int d = 0; d < D; ++d) gs[d] = list_g_[d][chunk].data();
-        const uint32_t* ends = list_end_.data();
         uint32_t k = fluid_list_begin(b);
         for (size_t i = b; i < e; ++i) {
-            const uint32_t ke = (ends[i] + 3u) & ~3u;  // the kept lists are padded (list_pad_ = 3)
+            const uint32_t ke = padded_list_end(i);  // the kept lists are padded to whole groups
             auto each = [&](auto&& g4) {
                 f32x4 g[D];
                 for (uint32_t kk = k; kk < ke; kk += 4) {
