@@ -38,9 +38,12 @@ TEST(SolverDfsph, TinyStepThenFullStepKeepsATankAtRest) { tiny_step_case("dfsph"
 
 TEST(SolverDfsph, RecomputedGradientFactorsGiveTheSameRun) { recomputed_gradients_case("dfsph"); }
 
-// The shipped hydrostatic_2d and two variants (deep_tank_case). Measured: largest speed over 1.5-2 s 0.012
-// (shipped), 0.019 (3.99 mm), 0.0099 m/s (g x (1 + 1e-6)); limit 0.28 (without the Chebyshev acceleration
-// 0.013, 0.0059, 0.015; measured earlier 0.0046, 0.021, 0.0070). With the walls' density warm start
+// The shipped hydrostatic_2d and four variants (deep_tank_case). Measured: largest speed over 1.5-2 s 0.049
+// (shipped), 0.0031 (3.99 mm), 0.055 (g x (1 + 1e-6)), 0.043 and 0.046 m/s (4.01 and 4.02 mm, wall gap);
+// limit 0.28. Before kExpansionRecovery 0.012, 0.019, 0.0099, and 0.71 and 0.56 m/s with the wall gap, whose
+// tanks stayed expanded (mean density below y = 0.15 m 0.943 and 0.945 of rest; now 1.0007 and 0.9995).
+// Earlier, without the Chebyshev acceleration: 0.013, 0.0059, 0.015 (measured before that 0.0046, 0.021,
+// 0.0070). With the walls' density warm start
 // (kWallDensityWarmStart, dfsph_bender2015.cpp) 0.028, 0.63 and 0.61 m/s. Before the reversal damping and the
 // bounded wall term it blew up at t = 1.56 s.
 TEST(SolverDfsph, DeepTankAtRestStaysAtRest) { deep_tank_case("dfsph"); }

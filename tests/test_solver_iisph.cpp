@@ -46,11 +46,12 @@ TEST(SolverIisph, TinyStepThenFullStepKeepsATankAtRest) { tiny_step_case("iisph"
 
 // The shipped hydrostatic_2d and two variants (deep_tank_case). Measured: largest speed over 1.5-2 s 0.0141
 // (shipped), 0.0125 (3.99 mm), 0.0175 m/s (g x (1 + 1e-6)) when written; 0.0127, 0.0205, 0.0128 m/s in
-// session 10; limit 0.28. The end-of-run check that no particle centre is past a wall plane is decided by the
-// phase of the tank's slow slosh for a corner particle resting 0.2-0.4 mm in front of the plane (0.5 mm of
-// slack at 3.99 mm): helper H1 (session 10) found it failing at 4.02 mm with this solver and at 4.01 and
-// 4.02 mm with DFSPH, and with IISPH's steady warm start scaled only after remainder steps at 3.99 mm
-// (docs/solvers.md). Shipped:
+// session 10; limit 0.28; the wall-gap variants (session 11) 0.0297 and 0.0717 m/s. The end-of-run wall check
+// was that no particle centre is past a wall plane, which the phase of the tank's slow slosh decides for a
+// corner particle resting near the plane: helper H1 (session 10) found it failing at 4.02 mm with this
+// solver (0.14 spacings past the plane in session 11) and with IISPH's steady warm start scaled only after
+// remainder steps at 3.99 mm (docs/solvers.md); since session 11 it is expect_no_leak, the other wall
+// cases' criterion (half a spacing). Shipped:
 // 2.2 correction + 1.8 steady iterations per step (`rivulet run hydrostatic_2d --set solver.name=iisph`:
 // 5 s); 0.0024 m/s at 60.9 iterations per step (32 s) before the split, when it was not run here.
 TEST(SolverIisph, DeepTankAtRestStaysAtRest) { deep_tank_case("iisph"); }

@@ -30,8 +30,9 @@ TEST(SolverPcisph, NoLeakageNoExplosion2DWithObstacle) { obstacle_2d_case("pcisp
 TEST(SolverPcisph, ShortStepsAtOutputTimesDoNotBlowUp) { short_steps_case("pcisph"); }
 TEST(SolverPcisph, TinyStepThenFullStepKeepsATankAtRest) { tiny_step_case("pcisph"); }
 
-// The shipped hydrostatic_2d and two variants (deep_tank_case). Measured: largest speed over 1.5-2 s 0.052
-// (shipped), 0.022 (3.99 mm), 0.039 m/s (g x (1 + 1e-6)); limit 0.28. Shipped: 0.085 m/s with the walls'
+// The shipped hydrostatic_2d and four variants (deep_tank_case). Measured: largest speed over 1.5-2 s 0.052
+// (shipped), 0.022 (3.99 mm), 0.039 m/s (g x (1 + 1e-6)) when written; 0.0055, 0.0325, 0.0146 in session 11,
+// and 0.086 and 0.068 m/s with the wall gap (4.01, 4.02 mm); limit 0.28. Shipped: 0.085 m/s with the walls'
 // hydrostatic pressure clamped at p_b >= p_i.
 TEST(SolverPcisph, DeepTankAtRestStaysAtRest) { deep_tank_case("pcisph"); }
 

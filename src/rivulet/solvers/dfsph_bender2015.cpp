@@ -14,7 +14,8 @@
 //   3. divergence-free solver (2017, Algorithm 2) on v*:
 //          Drho_i/Dt = sum_j m (v*_i - v*_j) . grad W_ij + sum_b rho0 V_b v*_i . grad W_ib,
 //          kappa^v_i += omega (1/dt) Drho_i/Dt alpha_i, projected to kappa^v_i >= 0    (eq. 15)
-//          (0 for particles with a deficient neighbourhood, i.e. at a free surface),
+//          (0 for particles with a deficient neighbourhood, i.e. at a free surface; an expanded particle's
+//          source is lowered to let it recompress: kExpansionRecovery),
 //          v*_i -= dt [ sum_j m (kappa^v_i/rho_i + kappa^v_j/rho_j) grad W_ij + 2 kappa^v_i/rho_i g_b ]
 //      until the mean residual times dt / rho0 <= solver.max_divergence_error (at least one iteration).
 //   4. constant-density solver (2017, Algorithm 3) on v*:
@@ -141,6 +142,26 @@ constexpr float kReversalDamping = 0.5f;
 // instead of 3.00 + 1.04 iterations per step; the shipped tank 16.6 + 1.0 over its 2 s (6.2 + 1.0 after
 // t = 1 s) instead of 8.7 + 1.0 (2.0 + 1.0) at main's lucky rounding and 37.9 + 1.1 in a variant that fails.
 constexpr float kWallDensityWarmStart = 0.0f;
+// Share of an expanded particle's density deficit, rho0 - rho_i (counted up to kMaxCorrectionPerStep rho0),
+// that the divergence solver lets close per step: its source for a particle with a full neighbourhood is
+// Drho_i/Dt - kExpansionRecovery min(rho0 - rho_i, 0.01 rho0) / dt instead of Drho_i/Dt. Without it nothing
+// recompresses an expanded interior: the density solver only pushes (kappa >= 0) and the divergence solver,
+// which holds the steady pressure, stops every compression rate, so where a disturbance leaves particles
+// spread apart the tank stays spread and each later compression is pushed out again (a ratchet). Measured
+// in the shipped hydrostatic_2d at 4.01 mm (49 particles per row: a collapse into a one-spacing gap at the
+// right wall; solver.max_divergence_error 1e-3, the tests' deep_tank_case): the mean density below
+// y = 0.15 m fell to 948-958 kg/m^3 by t = 0.5 s, the surface rose by ~1 cm and the tank ended at 0.64 m/s
+// (limit sqrt(2 g dx) = 0.28); with it 998-1000 kg/m^3 and 0.06 m/s. Over 22 variants (3.95-4.05 mm in
+// 0.01 mm steps, max_divergence_error 1e-3 and the shipped 1e-4), largest speed over t = 1.5-2 s: 15
+// above the limit and 1 blow-up without it, none above and 1 blow-up (3.98 mm, 1e-4: a violent start, below)
+// with it. Tighter divergence solves made the ratchet worse (more of the compression rates stopped): at
+// 3e-3 and looser, where the solve ends after its one iteration, all five of 3.98-4.02 mm stayed below
+// 0.05 m/s without this term. 0.1 instead of 0.2: 1 above the limit and 1 blow-up; 0.2 with the deficit
+// uncapped (up to rho0): scenes/obstacle_2d's largest single compression over 1 s 7.7-11.8% (5-5.5 mm, 6
+// spacings) against 1.4-9.9% before; capped at 1%: 2.8-8.9% (the tests' box obstacle 7.6% instead of 4.7%,
+// bound 10%). Cost: the 3D dam break at 9.7 mm (0.05%, 300 steps after 100) 2.04 + 1.02 iterations per step
+// instead of 2.00 + 1.00. The tests' deep_tank_case runs the 4.01 and 4.02 mm tanks.
+constexpr float kExpansionRecovery = 0.2f;
 // The density solver starts from start_density() (pressure_solver.h): at most 1% of rho0 of a particle's
 // present compression is removed per step. On pressure_wave_2d (a block 11% denser than rest) 100
 // iterations left single particles 35% compressed after the first step; with the cap it runs. In the a/40
@@ -470,11 +491,15 @@ private:
         const float rho0 = w.c.rest_density;
         const std::vector<Padded<Vec<D>>>& v = vs_;
         double error = 0.0;
-        // Particles with a deficient neighbourhood (free surface) get no divergence pressure.
+        const float recovery = kExpansionRecovery / dt, largest_deficit = -kMaxCorrectionPerStep * rho0;
+        // Particles with a deficient neighbourhood (free surface) get no divergence pressure; expanded ones
+        // may recompress at kExpansionRecovery of their deficit per step (above).
         return solve(w, vs_, w.attribute(kappa_v_), dt, 1.0f / dt, w.def.solver.max_divergence_error * rho0 / dt,
                      1, std::max(1, w.def.solver.max_iterations),
                      [&](size_t i, auto&& each) __attribute__((always_inline)) {
-                         return neighbors_.count(i) < min_neighbors_ ? kNoSource : density_rate(w, i, v, each);
+                         if (neighbors_.count(i) < min_neighbors_) return kNoSource;
+                         const float excess = std::max(std::min(w.fluid.rho[i] - rho0, 0.0f), largest_deficit);
+                         return density_rate(w, i, v, each) + recovery * excess;
                      },
                      error);
     }
