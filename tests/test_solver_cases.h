@@ -504,19 +504,24 @@ inline void tiny_step_case(const std::string& solver) {
 /// disordered arrangement at rest spacing sums to within a few tenths of a per cent of rest (measured
 /// 997-1000 kg/m^3 for the passing solvers), and the failure it catches is a tank that stays expanded
 /// (DFSPH before kExpansionRecovery: 948-958 kg/m^3, 0.64 and 0.73 m/s). The solvers' test files give their
-/// measured largest speeds. Run for DFSPH, PCISPH and IISPH; PBF (0.104 m/s, shipped variant) passes too
+/// measured largest speeds. The variants run at the default solver.max_divergence_error (1e-3) but one: 3.98
+/// mm (a 1 mm gap at the right wall) at the shipped scene's 1e-4, where DFSPH's solves diverged (before
+/// kDivergenceStop, dfsph_bender2015.cpp: a blow-up at t = 0.0135 s; before kExpansionRecovery 0.47 m/s).
+/// Run for DFSPH, PCISPH and IISPH; PBF (0.104 m/s, shipped variant) passes too
 /// but takes 108 s (2 threads, loaded machine): its step costs ~60 iterations here.
 inline void deep_tank_case(const std::string& solver) {
     struct Variant {
         const char* name;
-        double spacing;        // m
-        double gravity_scale;  // on kGravity
+        double spacing;               // m
+        double gravity_scale;         // on kGravity
+        double max_divergence_error;  // solver.max_divergence_error (DFSPH only)
     };
-    const Variant variants[] = {{"shipped", 0.004, 1.0},
-                                {"3.99 mm", 0.00399, 1.0},
-                                {"g x (1 + 1e-6)", 0.004, 1.0 + 1e-6},
-                                {"4.01 mm, wall gap", 0.00401, 1.0},
-                                {"4.02 mm, wall gap", 0.00402, 1.0}};
+    const Variant variants[] = {{"shipped", 0.004, 1.0, 1e-3},
+                                {"3.99 mm", 0.00399, 1.0, 1e-3},
+                                {"g x (1 + 1e-6)", 0.004, 1.0 + 1e-6, 1e-3},
+                                {"4.01 mm, wall gap", 0.00401, 1.0, 1e-3},
+                                {"4.02 mm, wall gap", 0.00402, 1.0, 1e-3},
+                                {"3.98 mm, max_divergence_error 1e-4", 0.00398, 1.0, 1e-4}};
     for (const Variant& variant : variants) {
         SCOPED_TRACE(variant.name);
         rivulet::SimulationDef def = hydrostatic_def(solver);
@@ -524,6 +529,7 @@ inline void deep_tank_case(const std::string& solver) {
         def.gravity = {0.0, -kGravity * variant.gravity_scale, 0.0};
         def.fluid.viscosity.alpha = 0.05;
         def.fluid.kernel.support_ratio = 2.5;
+        def.solver.max_divergence_error = variant.max_divergence_error;
         rivulet::ThreadPoolJobSystem pool(2);
         rivulet::Simulation sim(def, &pool);
         const double limit = std::sqrt(2.0 * kGravity * def.particle_spacing);

@@ -38,9 +38,9 @@ TEST(SolverDfsph, TinyStepThenFullStepKeepsATankAtRest) { tiny_step_case("dfsph"
 
 TEST(SolverDfsph, RecomputedGradientFactorsGiveTheSameRun) { recomputed_gradients_case("dfsph"); }
 
-// The shipped hydrostatic_2d and four variants (deep_tank_case). Measured: largest speed over 1.5-2 s 0.049
-// (shipped), 0.0031 (3.99 mm), 0.055 (g x (1 + 1e-6)), 0.043 and 0.046 m/s (4.01 and 4.02 mm, wall gap);
-// limit 0.28. Before kExpansionRecovery 0.012, 0.019, 0.0099, and 0.71 and 0.56 m/s with the wall gap, whose
+// The shipped hydrostatic_2d and five variants (deep_tank_case). Measured: largest speed over 1.5-2 s 0.049
+// (shipped), 0.0031 (3.99 mm), 0.055 (g x (1 + 1e-6)), 0.043 and 0.046 m/s (4.01 and 4.02 mm, wall gap),
+// 0.086 m/s (3.98 mm at max_divergence_error 1e-4; a blow-up at t = 0.014 s before kDivergenceStop); limit 0.28. Before kExpansionRecovery 0.012, 0.019, 0.0099, and 0.71 and 0.56 m/s with the wall gap, whose
 // tanks stayed expanded (mean density below y = 0.15 m 0.943 and 0.945 of rest; now 1.0007 and 0.9995).
 // Earlier, without the Chebyshev acceleration: 0.013, 0.0059, 0.015 (measured before that 0.0046, 0.021,
 // 0.0070). With the walls' density warm start

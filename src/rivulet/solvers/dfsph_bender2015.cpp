@@ -121,6 +121,20 @@ constexpr float kRelaxation = 0.7f;
 // largest single compression 6.5% instead of 7.7%; the 3D dam break at 9.7 mm (0.05%, to 0.5 s)
 // 4.39 + 1.00 instead of 5.22 + 1.64 iterations per step.
 constexpr float kReversalDamping = 0.5f;
+// A solve whose mean residual has grown past this factor times the lowest it reached is diverging, and
+// stops (unconverged, so solver.adaptive_dt shortens the next steps). The Jacobi iteration is not
+// guaranteed to converge where particles are disordered at a wall (the system over its diagonal then has
+// modes that even the reversal damping does not hold, and the Chebyshev restart above only returns to
+// plain iterations, which diverge too). Measured in the shipped hydrostatic_2d at 3.98 mm (a 1 mm gap at
+// the right wall; `rivulet run scenes/hydrostatic_2d.json --set particle_spacing=0.00398`): the wall column,
+// 10-14% below rest density, is pushed into the gap; at t = 0.010 s the divergence solve's residual fell
+// from 205 to 84.5 kg/(m^3 s) in 20 iterations and rose to 154 by the 100th, the next step's from 519 to
+// 336 and then to 1.3e4, its density solve from 11.3 to 183 (kappa up to 7e3 m^2/s^2), and the run blew up
+// at t = 0.0135 s (362 m/s). With the stop (2 stops in 1,042 steps) it runs its 2 s and ends at 0.038
+// m/s; over 22 tank variants (3.95-4.05 mm, solver.max_divergence_error 1e-3 and 1e-4) none blows up or
+// passes 0.28 m/s (largest 0.16; 1 blow-up without the stop). 1.5: 4 stops, 0.019 m/s. It never fired in
+// the shipped dam_break_2d, obstacle_2d, double_dam_break_2d and drop_2d (the same steps and iterations).
+constexpr double kDivergenceStop = 2.0;
 // Factor on the density solver's warm start (1/2, above) for a particle with wall neighbours (g_b != 0): none.
 // Its kappa is last step's position correction (~ 1/dt^2), and at a wall it pushes the particle off the wall
 // alone, through the mirrored 2 kappa_i / rho_i g_b (no partner takes the opposite push, as a fluid pair
@@ -447,6 +461,7 @@ private:
         };
         error = evaluate();
         const double first_residual = residual;
+        double lowest = residual;  // the lowest mean residual so far, for the divergence stop
         int it = 0;
         while (it < max_iterations && (it < min_iterations || residual > tolerance)) {
             apply(w, u, dt);
@@ -459,6 +474,8 @@ private:
             // 40k particles in its 5th step).
             if (cheb_.omega() != 1.0f && residual > first_residual) cheb_.restart();
             ++it;
+            if (residual > kDivergenceStop * lowest) break;  // diverging (kDivergenceStop)
+            lowest = std::min(lowest, residual);
         }
         converged_ = residual <= tolerance;
         return it;
