@@ -39,9 +39,9 @@
 //   high: the fluid it over-expands shows no compression, and the excess pressure launched particles in our
 //   measurements.)
 //   1. steady pressure p_s: solve(rho0 + dt Drho_i, floor 0, 0.1 x solver.max_density_error), at least one
-//      iteration, from p_s of the last step in full times min(1, dt_last / dt) (kept in cell order with
-//      World::add_attribute); free-surface particles (fewer neighbours, fluid + boundary, than 3/4 of a full
-//      rest lattice's: DFSPH's and PCISPH's test) are held at p_s = 0;
+//      iteration, from p_s of the last step in full, times min(1, dt_last / dt) after a remainder step (below;
+//      kept in cell order with World::add_attribute); free-surface particles (fewer neighbours, fluid +
+//      boundary, than 3/4 of a full rest lattice's: DFSPH's and PCISPH's test) are held at p_s = 0;
 //   2. correction p = p_s + p_c, p_c >= 0 from zero: solve(rho0 + (dt / dt_free) (start_density(rho_i) - rho0)
 //      + dt Drho_i, floor p_s, solver.max_density_error), at least solver.min_iterations. The iteration is
 //      linear in p, so iterating on p with the floor p_s is the Jacobi iteration on p_c with the source
@@ -105,10 +105,12 @@
 // With the guard on the last sweep: 0.028 against 0.024 m/s (1.14x), 0.97-1.37x under the perturbations.
 //
 // Steps shortened to land on an output time (`rivulet run --every`, Simulation::advance_to, the web page's
-// frames) correct only dt / dt_free of the present density error, and the next step's steady warm start is
-// scaled by min(1, dt_last / dt), as DFSPH and PCISPH do. The paper's step removes the whole present error in
-// any dt, with a pressure ~ 1/dt^2 and a velocity of the error's displacement over dt; that pressure,
-// warm-starting the next, full-length step, is then applied over a step up to hundreds of times longer.
+// frames) correct only dt / dt_free of the present density error, and after a remainder step (one shorter
+// than kRemainderStep, pressure_solver.h, times the allowed step min(dt_free, the convergence limit)) the
+// next step's steady warm start is scaled by min(1, dt_last / dt), as DFSPH and PCISPH do. The paper's step
+// removes the whole present error in any dt, with a pressure ~ 1/dt^2 and a velocity of the error's
+// displacement over dt; that pressure, warm-starting the next, full-length step, is then applied over a step
+// up to hundreds of times longer.
 // Measured (Release, 2 threads; single pressure): the comparison's 2D dam break (39,903 particles, spacing
 // 1.03 mm, dt_max 0.5 ms, frames every 5 ms, scripts/compare-solvers.sh) blew up at t = 0.0301 s (step 62):
 // step 61, 2.9 us long, landed on t = 0.03 s, raised the largest speed from 0.78 to 3.06 m/s, and the next
@@ -117,6 +119,25 @@
 // step onto t = 0.1 s (pressures up to 10 MPa in that step). A 1 us step in the settled tank sent a particle
 // through the wall; with the scaling the 20 steps after it reached 1.5 to 2.04 times the largest speed of a
 // control run without it, with the split 0.98 to 1.63 times (tests/test_solver_iisph.cpp).
+// Until session 12 the warm start was scaled after every shorter step; since then only after a remainder step,
+// as PCISPH (session 10) and DFSPH: the last two steps before an output time are even (landing_dt), and the
+// 10% growth steps of the convergence limit after an unconverged solve are shorter too, and each such scaling
+// lost a share of the steady pressure (a 1 ms step between two 2 ms ones: half). The correction pressure p_c
+// starts from zero every step and has no warm start. Measured (Release, 2 threads, `rivulet run SCENE --set
+// solver.name=iisph --format none`, correction + steady iterations per step, every step before -> after):
+// the comparison's 2D dam break (`dam_break_2d --until 0.1 --every 0.005 --set particle_spacing=0.00103
+// --set solver.dt_max=0.0005`, scripts/compare-solvers.sh) 298 steps, 10.76 + 4.57 -> 300 steps, 7.60 + 5.51;
+// pressure_wave_2d with frames every 5 ms to 1 s 938, 4.49 + 8.45 -> 877, 2.54 + 2.62 (mean compression in the
+// frames 0.177% -> 0.153%); pressure_wave_2d_rest (the same with fluid_blocks.0.spacing_scale=1) 683, 4.69 +
+// 15.27 -> 676, 2.26 + 3.27 (0.095% -> 0.084%, largest 0.68% -> 1.11%); the shipped dam_break_2d 2784, 2.98 +
+// 2.62 -> 2637, 2.46 + 3.05; pressure_wave_2d as shipped (2 s) 1362, 3.74 + 4.43 -> 1326, 2.36 + 3.61. The
+// deep tank (hydrostatic_2d) differs only in its first steps: the steady solve from zero ends at
+// solver.max_iterations, and the growth steps after it (1.1 to 2 ms) kept 0.91-0.97 of p_s each, the step
+// after the two even 1.28 ms steps onto the first frame 0.64. Over 3.95-4.05 mm in 0.01 mm steps and six
+// gravity variants (g x (1 +- 1e-6 to 3e-6)), `--set solver.max_divergence_error=0.001` (not read by IISPH),
+// the largest speed over t > 1.5 s is at most 0.119 m/s before (4.02 mm) and 0.237 m/s after (3.98 mm: 0.20-0.24
+// m/s in all seven gravity variants there, 0.05-0.09 before; the limit sqrt(2 g dx) is 0.28 m/s), the other
+// 16 variants 0.009-0.115 m/s (before 0.016-0.119).
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
@@ -182,8 +203,10 @@ public:
         const std::vector<float>& volume = w.boundary.volume;
         std::vector<float>& steady = w.attribute(steady_);
         std::vector<float>& p = w.fluid.p;
-        // Warm start of the steady pressure: in full, times min(1, dt_last / dt) (see the header comment).
-        const float warm_scale = last_dt_ > 0.0f ? std::min(1.0f, last_dt_ / fdt) : 1.0f;
+        // Warm start of the steady pressure: in full, or at most last dt / this dt after a remainder step, one
+        // shortened to under half the allowed step to land on an output time (see the header comment).
+        const float warm_scale = last_dt_ > 0.0f && last_remainder_ ? std::min(1.0f, last_dt_ / fdt) : 1.0f;
+        last_remainder_ = dt < kRemainderStep * std::min(dt_free, dt_limit_.limit());
         // Share of the present density error rho_i - rho0 this step corrects: dt / dt_free (a step shortened
         // to land on an output time corrects only its share; see the header comment).
         const float fraction = static_cast<float>(std::min(1.0, dt / dt_free));
@@ -366,6 +389,7 @@ private:
     size_t steady_;             // World attribute: the steady pressure p_s of the last step (Pa), for the warm start
     uint32_t min_neighbors_ = 0;  // fewer neighbours (fluid + boundary) than this: free surface, p_s = 0
     float last_dt_ = 0.0f;      // the last step (s), 0 before the first
+    bool last_remainder_ = false;  // the last step was a remainder step (kRemainderStep, pressure_solver.h)
     bool converged_ = true;     // the last solve() met its tolerance
     ConvergenceDtLimit dt_limit_;  // shortens the steps after solves that did not converge
     ChebyshevWang2015 cheb_;    // the weights of the Chebyshev acceleration (solver.chebyshev_rho)
