@@ -29,7 +29,7 @@ TEST(SolverIisph, ClosedTankNeverGainsEnergy) { energy_case("iisph"); }
 TEST(SolverIisph, MoreIterationsLowerTheDensityError) { convergence_case("iisph"); }
 // No particle enters the obstacle or the walls; largest single-particle compression 7.34% (limit 10%; 6.77%
 // before the steady pressure was solved apart, 9.3% earlier, 17.0% with mirrored wall pressure; 4.73% in
-// session 11, 7.13% since the warm start is scaled only after remainder steps in session 12). The case is
+// session 11, 7.13% since the warm start is scaled only after remainder steps in session 11). The case is
 // chaotic for IISPH: with the source terms perturbed by up to +-3e-6 relative (nine runs) 4.61-12.71% now
 // (one run above 10%), 6.05-19.43% before the split (five runs at 10% or more); iisph_ihmsen2014.cpp.
 TEST(SolverIisph, NoLeakageNoExplosion2DWithObstacle) { obstacle_2d_case("iisph"); }
@@ -43,7 +43,7 @@ TEST(SolverIisph, ShortStepsAtOutputTimesDoNotBlowUp) { short_steps_case("iisph"
 // largest speed under 1e-6 relative perturbations of the source term, straddling the case's 2x, and the case
 // was not run; with the split 0.0142 against 0.0087 m/s (1.63x; the bound is 2 x max(control, 0.01 m/s)),
 // 0.98x to 1.32x with the sources perturbed by +-1e-6 to 3e-6 relative. Session 11: 0.0273 against 0.0247
-// m/s; since the warm start is scaled only after remainder steps (session 12) 0.0245 against 0.0326 m/s.
+// m/s; since the warm start is scaled only after remainder steps (session 11) 0.0245 against 0.0326 m/s.
 TEST(SolverIisph, TinyStepThenFullStepKeepsATankAtRest) { tiny_step_case("iisph"); }
 
 // The shipped hydrostatic_2d and two variants (deep_tank_case). Measured: largest speed over 1.5-2 s 0.0141
@@ -53,10 +53,12 @@ TEST(SolverIisph, TinyStepThenFullStepKeepsATankAtRest) { tiny_step_case("iisph"
 // corner particle resting near the plane: helper H1 (session 10) found it failing at 4.02 mm with this
 // solver (0.14 spacings past the plane in session 11) and with IISPH's steady warm start scaled only after
 // remainder steps at 3.99 mm (docs/solvers.md); since session 11 it is expect_no_leak, the other wall
-// cases' criterion (half a spacing). Since session 12 (the warm start scaled only after remainder steps,
+// cases' criterion (half a spacing). Since session 11 (the warm start scaled only after remainder steps,
 // iisph_ihmsen2014.cpp): 0.0150, 0.0225, 0.0114 m/s, the wall-gap variants 0.0754 and 0.0729 m/s, mean
 // density below y = 0.15 m 1.0004, 0.9991, 1.0004, 1.0005, 1.0002 of rest, deepest particle 0.04 spacings
-// past a wall plane (3.99 mm). Shipped:
+// past a wall plane (3.99 mm); the 3.98 mm variant 0.155 m/s (0.082 with the old warm-start rule: its
+// violent start, a 1 mm gap at the right wall, was damped by the scaled warm starts of the step limit's
+// growth steps; the CLI sweep's 3.98 mm tank 0.20-0.24 m/s in 7 gravity variants against 0.05-0.09). Shipped:
 // 2.2 correction + 1.8 steady iterations per step (`rivulet run hydrostatic_2d --set solver.name=iisph`:
 // 5 s); 0.0024 m/s at 60.9 iterations per step (32 s) before the split, when it was not run here.
 TEST(SolverIisph, DeepTankAtRestStaysAtRest) { deep_tank_case("iisph"); }
@@ -75,7 +77,7 @@ TEST(SolverIisph, RecomputedGradientFactorsGiveTheSameRun) { recomputed_gradient
 // iterations, correction and steady solves counted together. Measured (when this test was written): 966 + 1237
 // iterations in 78 steps plain against 209 + 544 in 40 steps accelerated (0.34; 28.2 -> 18.8 per step, and
 // fewer steps because fewer solves end at solver.max_iterations, which halves dt: convergence_dt.h); 0.39 with
-// DFSPH's restart guard (iisph_ihmsen2014.cpp). Since session 12 (the steady warm start scaled only after
+// DFSPH's restart guard (iisph_ihmsen2014.cpp). Since session 11 (the steady warm start scaled only after
 // remainder steps, no longer in the convergence limit's growth steps) the plain run is cheaper: 243 + 1278 in 58
 // steps against 113 + 680 in 40 (0.52). The bound 0.6 leaves room for rounding-level changes of either
 // run and fails when the acceleration is lost (1.0). Both runs must end within 2x the solver's tolerance (as

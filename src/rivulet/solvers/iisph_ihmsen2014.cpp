@@ -119,7 +119,7 @@
 // step onto t = 0.1 s (pressures up to 10 MPa in that step). A 1 us step in the settled tank sent a particle
 // through the wall; with the scaling the 20 steps after it reached 1.5 to 2.04 times the largest speed of a
 // control run without it, with the split 0.98 to 1.63 times (tests/test_solver_iisph.cpp).
-// Until session 12 the warm start was scaled after every shorter step; since then only after a remainder step,
+// Until session 11 the warm start was scaled after every shorter step; since then only after a remainder step,
 // as PCISPH (session 10) and DFSPH: the last two steps before an output time are even (landing_dt), and the
 // 10% growth steps of the convergence limit after an unconverged solve are shorter too, and each such scaling
 // lost a share of the steady pressure (a 1 ms step between two 2 ms ones: half). The correction pressure p_c
