@@ -285,7 +285,18 @@ inline void dam_break_3d_case(const std::string& solver) {
                 solver.c_str(), sim.fluid_count(), sim.boundary_count(), static_cast<unsigned long long>(sim.step_count()),
                 v_max, 100.0 * err_sum / samples, 100.0 * (E_max - E0) / E0, x_max, penetration / def.particle_spacing,
                 worst_outside);
+    std::vector<float> rho(sim.densities(), sim.densities() + sim.fluid_count());
+    std::nth_element(rho.begin(), rho.begin() + rho.size() / 2, rho.end());
+    const double median_density = rho[rho.size() / 2];
+    std::printf("[%s dam break 3D] median density at t = 0.6 s %.1f kg/m^3\n", solver.c_str(), median_density);
     expect_no_leak(penetration, def.particle_spacing, "3D dam break");
+    // Volume: an incompressible solver keeps the liquid near rest density. In this coarse case (10 particles
+    // across the column) many particles sit in the splash or at the free surface, whose kernel sums are
+    // deficient, so the median ends below rest even for solvers that hold their volume: measured PCISPH 959,
+    // DFSPH 968, IISPH 970, PBF 1000.5 kg/m^3 (session 11). DFSPH before kExpansionRecovery (its expanded
+    // regions never recompressed) ended at 894.7: 0.94 rho0 lies between the two, 2% below the lowest
+    // volume-holding solver.
+    EXPECT_GE(median_density, 0.94 * def.fluid.rest_density);
     // The impact jet: measured 6.1 m/s for PCISPH and IISPH, 5.5 m/s for WCSPH (2.3 to 2.6x free fall);
     // 3.5x, as in 2D, is an explosion.
     EXPECT_LE(v_max, 3.5 * v_fall);
