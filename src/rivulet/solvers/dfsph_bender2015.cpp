@@ -167,8 +167,8 @@ constexpr float kWallDensityWarmStart = 0.0f;
 // y = 0.15 m fell to 948-958 kg/m^3 by t = 0.5 s, the surface rose by ~1 cm and the tank ended at 0.64 m/s
 // (limit sqrt(2 g dx) = 0.28); with it 998-1000 kg/m^3 and 0.06 m/s. Over 22 variants (3.95-4.05 mm in
 // 0.01 mm steps, max_divergence_error 1e-3 and the shipped 1e-4), largest speed over t = 1.5-2 s: 15
-// above the limit and 1 blow-up without it, none above and 1 blow-up (3.98 mm, 1e-4: a violent start, below)
-// with it. Tighter divergence solves made the ratchet worse (more of the compression rates stopped): at
+// above the limit and 1 blow-up without it, none above and 1 blow-up (3.98 mm, 1e-4: its solves diverged)
+// with it alone, none above and none blowing up with kDivergenceStop (above) as well. Tighter divergence solves made the ratchet worse (more of the compression rates stopped): at
 // 3e-3 and looser, where the solve ends after its one iteration, all five of 3.98-4.02 mm stayed below
 // 0.05 m/s without this term. 0.1 instead of 0.2: 1 above the limit and 1 blow-up; 0.2 with the deficit
 // uncapped (up to rho0): scenes/obstacle_2d's largest single compression over 1 s 7.7-11.8% (5-5.5 mm, 6
