@@ -57,6 +57,17 @@ public:
     /// test cost the tests' 2D deep column (a/100 to 0.05 s) 135 instead of 63 steps, without it 216; the
     /// shipped scenes' plain runs stay below it (2D dam break a/40: one step above, at the surge).
     static constexpr double kMaxCompression = 0.10;
+    /// A soft start, for a run's first step, whose solves start from zero pressure: the limit starts at
+    /// kFloor solver.dt_max and grows by kGrow per step that converges in at most solver.max_iterations / 4
+    /// iterations (record()), to no limit once above solver.dt_max (29 such steps, ~20 ms at the default
+    /// 2 ms). From rest the CFL condition does not bind, and a deep column at the full dt_max falls onto its
+    /// floor layers faster than the solves carry their pressure up: DFSPH's 2D dam break (a 0.292 m column)
+    /// blew up at 1.25, 1.2, 1.1, 1.03, 0.9 and 0.8 mm spacing (t = 0.017-0.03 s), with the soft start it
+    /// runs at 1.4 to 1.0 mm (27k-43k particles); below 0.9 mm it still does not (docs/solvers.md, Known
+    /// gaps). No effect with solver.adaptive_dt = false.
+    void soft_start(const SolverDef& s) {
+        if (s.adaptive_dt) limit_ = kFloor * s.dt_max;
+    }
     /// Records the largest compression at the start of the coming step, before limit() is read: above
     /// kMaxCompression and above the last call's, the limit falls to kShrink times the last step dt_last
     /// (s), as after a solve that did not converge.

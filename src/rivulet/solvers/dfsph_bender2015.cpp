@@ -202,8 +202,11 @@ public:
         if (!blew_up.empty()) {
             return step_failure(w, blew_up);
         }
-        // dt: the CFL step, shortened after solves that did not converge (convergence_dt.h) and to land on
-        // an output time (dt_cap); the density correction is scaled by dt over the CFL step (density_solve).
+        // dt: the CFL step, shortened in the run's first steps and after solves that did not converge
+        // (convergence_dt.h), and to land on an output time (dt_cap); the density correction is scaled by dt
+        // over the CFL step (density_solve).
+        if (!started_) dt_limit_.soft_start(w.def.solver);
+        started_ = true;
         dt_limit_.record_compression(w.def.solver, last_dt_, largest);
         const double dt = landing_dt(std::min(dt_free, dt_limit_.limit()), dt_cap);
         const float fdt = static_cast<float>(dt);
@@ -553,6 +556,7 @@ private:
     float last_dt_ = 0.0f;              // dt of the last step (s), for the density warm start
     bool last_remainder_ = false;       // the last step was a remainder step (kRemainderStep, pressure_solver.h)
     bool converged_ = true;             // the last solve() met its tolerance
+    bool started_ = false;              // the first step was taken (ConvergenceDtLimit::soft_start before it)
     ConvergenceDtLimit dt_limit_;       // shortens the steps after solves that did not converge
 };
 
