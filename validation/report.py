@@ -13,6 +13,7 @@ the output interval).
 """
 import argparse
 import datetime
+import json
 import math
 import os
 import subprocess
@@ -45,7 +46,7 @@ CASES = {
         "until": 1.0, "every": 0.0025, "format": "csv",
         "spacing": 0.00365,
         "what": "Martin & Moyce (1952) column, a = 0.146 m, 2a high, tank 4a x 0.4 m; spacing a/40 = 3.65 mm "
-                "(3200 particles); Tait EoS c0 = 30 m/s; artificial viscosity alpha = 0.02; free-slip walls",
+                "(3200 particles); the scene's solver, DFSPH; artificial viscosity alpha = 0.02 with c0 = 30 m/s; free-slip walls",
     },
     "slosh_2d": {
         "scene": "validation/scenes/closed_tank_slosh_2d.json",
@@ -60,6 +61,16 @@ CASES = {
 
 HYDROSTATIC_WHAT = ("0.2 m of water in a 0.2 m x 0.3 m tank; spacing 5 mm (1600 particles); Tait EoS c0 = 20 m/s; "
                     "artificial viscosity alpha = 0.1; relaxed 1 s with a drag a = -v / 0.01 s, then 0.5 s free")
+
+
+def case_solver(case):
+    """The solver a case runs: its scene's solver.name unless a --set overrides it (upper case, for labels)."""
+    with open(os.path.join(ROOT, case["scene"])) as f:
+        name = json.load(f).get("solver", {}).get("name", "wcsph")
+    for s in case["set"]:
+        if s.startswith("solver.name="):
+            name = s.split("=", 1)[1]
+    return name.upper()
 
 
 def run_case(rivulet, work, name, case, threads):
@@ -139,7 +150,7 @@ def dam_break(run_dir, case, images, mm_path):
 
     fig, ax = plt.subplots(figsize=(6.4, 4.2))
     ax.plot(T_sim - dT, Z_sim, "-", color="#1f5fa8", lw=1.8,
-            label="Rivulet WCSPH, a/40, shifted by dT = %+.3f" % dT)
+            label="Rivulet %s, a/40, shifted by dT = %+.3f" % (case_solver(CASES["dam_break_2d"]), dT))
     ax.plot(T_sim, Z_sim, ":", color="#1f5fa8", lw=1.0, alpha=0.7, label="Rivulet, unshifted")
     ax.plot(T_exp[sel], Z_exp[sel], "o", color="#c0392b", ms=6, label="Martin & Moyce (1952), Table 2")
     ax.plot(T_exp[~sel], Z_exp[~sel], "o", mfc="none", color="#c0392b", ms=6, label="(outside the judged range)")
@@ -257,17 +268,18 @@ def density_error(results, images):
     fig, ax = plt.subplots(figsize=(6.4, 3.8))
     for name, color in (("dam_break_2d", "#1f5fa8"), ("slosh_2d", "#e67e22")):
         s = results[name]["stats"]
-        ax.plot(s["time"], 100 * s["density_error_avg"], color=color, lw=1.5, label=name + ": average")
+        label = "%s (%s)" % (name, case_solver(CASES[name]))
+        ax.plot(s["time"], 100 * s["density_error_avg"], color=color, lw=1.5, label=label + ": average")
         ax.plot(s["time"], 100 * s["density_error_max"], color=color, lw=0.8, alpha=0.6, ls="--",
-                label=name + ": maximum")
+                label=label + ": maximum")
     ax.axhline(1.0, color="0.3", lw=0.8, ls=":")
     ax.text(3.0, 1.1, "1% (c0 >= 10 v_max rule of thumb)", fontsize=8, color="0.3", ha="right")
     ax.set_yscale("log")
     ax.set_ylim(1e-2, 30)
     ax.set_xlabel("t (s)")
     ax.set_ylabel("compression max(0, rho/rho0 - 1) (%)")
-    ax.set_title("Density error (WCSPH)")
-    ax.legend(loc="lower right", fontsize=7, frameon=False, ncol=2)
+    ax.set_title("Density error")
+    ax.legend(loc="upper right", fontsize=7, frameon=False, ncol=2)
     fig.tight_layout()
     fig.savefig(os.path.join(images, "density_error.png"))
     plt.close(fig)

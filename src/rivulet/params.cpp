@@ -273,7 +273,8 @@ std::vector<ParamDecl> make_simulation_parameters() {
     p.push_back(boolean<D>("solver.adaptive_dt",
                            "DFSPH, IISPH and PCISPH: a step whose pressure solve ends at solver.max_iterations short of its "
                            "tolerance halves the longest step allowed for the next steps; it grows back by 10% per "
-                           "step that converges in a quarter of solver.max_iterations. false: only the CFL condition "
+                           "step that converges in a quarter of solver.max_iterations. DFSPH also starts a run at "
+                           "solver.dt_max / 16 (a soft start, grown the same way). false: only the CFL condition "
                            "and solver.dt_max choose the step.",
                            true, [](auto& d) -> auto& { return d.solver.adaptive_dt; }));
     p.push_back(integer<D>("solver.min_iterations", "", 0, 10000, "Iterative solvers: fewest iterations per step.",
