@@ -55,8 +55,8 @@ TEST(SolverDfsph, CompressedStartDoesNotBlowUp) { compressed_start_case("dfsph")
 TEST(SolverDfsph, DeepColumnAtLongStepsDoesNotBlowUp) { deep_column_case("dfsph"); }
 // The same column at a / 142 (1.03 mm, 284 layers, 40,000 particles): before the soft start of session 12
 // (ConvergenceDtLimit::soft_start) its floor layers compressed while every solve ended in 2 iterations, and
-// it reached 5.6 m/s (the bound, free fall from twice the column's width, is 2.4 m/s); scenes/dam_break_2d.json
-// at this spacing blew up at t = 0.017 s.
+// it reached 5.6 m/s (the bound, free fall from twice the column's width, is 2.4 m/s; 1.19 m/s with it);
+// scenes/dam_break_2d.json at this spacing blew up at t = 0.017 s.
 TEST(SolverDfsph, FinerDeepColumnFromRestDoesNotBlowUp) { deep_column_case("dfsph", 142); }
 
 // The weights of Wang (2015): 1 for the first kDelay, then 2 / (2 - rho^2), then the recurrence

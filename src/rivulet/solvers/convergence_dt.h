@@ -63,17 +63,26 @@ public:
     /// 2 ms). From rest the CFL condition does not bind, and a deep column at the full dt_max falls onto its
     /// floor layers faster than the solves carry their pressure up: DFSPH's 2D dam break (a 0.292 m column)
     /// blew up at 1.25, 1.2, 1.1, 1.03, 0.9 and 0.8 mm spacing (t = 0.017-0.03 s), with the soft start it
-    /// runs at 1.4 to 1.0 mm (27k-43k particles); below 0.9 mm it still does not (docs/solvers.md, Known
-    /// gaps). No effect with solver.adaptive_dt = false.
+    /// runs at 1.4 to 0.8 mm (22k-66k particles); at 0.73 and 0.5 mm it still does not (docs/solvers.md,
+    /// Known gaps). No effect with solver.adaptive_dt = false. A solver may scale its corrections by the
+    /// soft start's steps as allowed ones (in_soft_start()); DFSPH skips it for a run that starts
+    /// compressed past kMaxCompression.
     void soft_start(const SolverDef& s) {
-        if (s.adaptive_dt) limit_ = kFloor * s.dt_max;
+        if (!s.adaptive_dt) return;
+        limit_ = kFloor * s.dt_max;
+        soft_ = true;
     }
+    /// True while the limit is the soft start's (until a halving or its release): its steps are the ones the
+    /// solver allows, not shortened ones (DFSPH's density correction is then scaled by dt over this limit).
+    bool in_soft_start() const { return soft_; }
     /// Records the largest compression at the start of the coming step, before limit() is read: above
     /// kMaxCompression and above the last call's, the limit falls to kShrink times the last step dt_last
     /// (s), as after a solve that did not converge.
     void record_compression(const SolverDef& s, double dt_last, double largest) {
-        if (s.adaptive_dt && dt_last > 0.0 && largest > kMaxCompression && largest > last_largest_)
+        if (s.adaptive_dt && dt_last > 0.0 && largest > kMaxCompression && largest > last_largest_) {
             limit_ = std::max(kShrink * dt_last, kFloor * s.dt_max);
+            soft_ = false;
+        }
         last_largest_ = largest;
     }
     /// Records the step just solved: its length dt (s), whether its pressure solve met its tolerance, and
@@ -81,11 +90,16 @@ public:
     void record(const SolverDef& s, double dt, bool converged, int iterations) {
         if (!s.adaptive_dt) {
             limit_ = kNone;
+            soft_ = false;
         } else if (!converged) {
             limit_ = std::max(kShrink * dt, kFloor * s.dt_max);
+            soft_ = false;
         } else if (limit_ != kNone && 4 * iterations <= s.max_iterations) {
             limit_ *= kGrow;
-            if (limit_ > s.dt_max) limit_ = kNone;
+            if (limit_ > s.dt_max) {
+                limit_ = kNone;
+                soft_ = false;
+            }
         }
     }
 
@@ -93,6 +107,7 @@ private:
     static constexpr double kNone = std::numeric_limits<double>::infinity();
     double limit_ = kNone;
     double last_largest_ = 0.0;  // the largest compression record_compression() saw last
+    bool soft_ = false;          // the limit is the soft start's (in_soft_start())
 };
 
 }  // namespace rivulet

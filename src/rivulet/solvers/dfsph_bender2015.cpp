@@ -205,7 +205,10 @@ public:
         // dt: the CFL step, shortened in the run's first steps and after solves that did not converge
         // (convergence_dt.h), and to land on an output time (dt_cap); the density correction is scaled by dt
         // over the CFL step (density_solve).
-        if (!started_) dt_limit_.soft_start(w.def.solver);
+        // A run that starts compressed past kMaxCompression (pressure_wave_2d) starts at full steps: its
+        // correction, at most 1% of rho0 per step, scaled by dt over the allowed step, would otherwise come
+        // 16x as fast (the compressed-start test then reached 38 m/s).
+        if (!started_ && largest <= ConvergenceDtLimit::kMaxCompression) dt_limit_.soft_start(w.def.solver);
         started_ = true;
         dt_limit_.record_compression(w.def.solver, last_dt_, largest);
         const double dt = landing_dt(std::min(dt_free, dt_limit_.limit()), dt_cap);
@@ -225,7 +228,11 @@ public:
             }
         });
         double reached = 0.0;
-        const int iterations = density_solve(w, fdt, static_cast<float>(dt / dt_free), reached);
+        // The soft start's steps are allowed ones, so a run starting at rest density corrects in full (scaled
+        // by dt over dt_free they corrected 1/16 of the error, and pressure_wave_2d_rest's mean compression
+        // rose to 0.2% at t = 0.01 s against the 0.1% asked).
+        const double allowed = dt_limit_.in_soft_start() ? std::min(dt_free, dt_limit_.limit()) : dt_free;
+        const int iterations = density_solve(w, fdt, static_cast<float>(dt / allowed), reached);
         dt_limit_.record(w.def.solver, dt, converged_ && div_converged, iterations);
         last_dt_ = fdt;
         last_remainder_ = dt < kRemainderStep * std::min(dt_free, dt_limit_.limit());
