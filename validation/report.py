@@ -46,7 +46,8 @@ CASES = {
         "until": 1.0, "every": 0.0025, "format": "csv",
         "spacing": 0.00365,
         "what": "Martin & Moyce (1952) column, a = 0.146 m, 2a high, tank 4a x 0.4 m; spacing a/40 = 3.65 mm "
-                "(3200 particles); the scene's solver, DFSPH; artificial viscosity alpha = 0.02 with c0 = 30 m/s; free-slip walls",
+                "(3200 particles); the scene's solver, {solver}; artificial viscosity alpha = 0.02 with c0 = 30 m/s; "
+                "free-slip walls",
     },
     "slosh_2d": {
         "scene": "validation/scenes/closed_tank_slosh_2d.json",
@@ -324,7 +325,8 @@ def write_markdown(path, results, tests_output):
     w("")
     w("## Dam break against Martin & Moyce (1952)")
     w("")
-    w("Case: %s. Command: `%s`." % (CASES["dam_break_2d"]["what"], CASES["dam_break_2d"]["command"]))
+    w("Case: %s. Command: `%s`." % (CASES["dam_break_2d"]["what"].format(solver=case_solver(CASES["dam_break_2d"])),
+                                    CASES["dam_break_2d"]["command"]))
     w("")
     w("The surge front is the largest x of a fluid particle that has at least two other fluid particles within "
       "1.5 spacings (isolated spray ahead of the front does not count), plus half a spacing (a particle stands "

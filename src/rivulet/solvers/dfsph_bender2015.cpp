@@ -204,7 +204,7 @@ public:
         }
         // dt: the CFL step, shortened in the run's first steps and after solves that did not converge
         // (convergence_dt.h), and to land on an output time (dt_cap); the density correction is scaled by dt
-        // over the CFL step (density_solve).
+        // over the CFL step, or over the soft start's step (density_solve).
         // A run that starts compressed past kMaxCompression (pressure_wave_2d) starts at full steps: its
         // correction, at most 1% of rho0 per step, scaled by dt over the allowed step, would otherwise come
         // 16x as fast (the compressed-start test then reached 38 m/s).
