@@ -44,14 +44,12 @@ TEST(JobSystem, ThreadPoolRunsEveryTaskOnce) {
 TEST(JobSystem, ThreadPoolHandsOffRunsWithoutLosingOrRepeatingTasks) {
     // The lock-free hand-off of a run (ThreadPoolJobSystem::run and worker_loop): many short runs back to
     // back (workers arriving late, after the caller did every task), runs after pauses longer than the spin
-    // (workers asleep, woken through the condition variable), held and released, with more threads than
-    // this machine's cores. A task lost or run twice shows as a count other than 1.
+    // (workers asleep, woken through the condition variable), with more threads than this machine's cores.
+    // A task lost or run twice shows as a count other than 1.
     for (int threads : {2, 3, 5}) {
         ThreadPoolJobSystem pool(threads);
         std::vector<std::atomic<int>> hits(64);
         for (int round = 0; round < 3000; ++round) {
-            if (round == 1000) pool.hold(true);
-            if (round == 2000) pool.hold(false);
             if (round % 500 == 499) std::this_thread::sleep_for(std::chrono::milliseconds(2));
             const size_t n = 1 + static_cast<size_t>(round % hits.size());
             for (auto& h : hits) h.store(0, std::memory_order_relaxed);

@@ -151,7 +151,6 @@ public:
     /// steps taken (0 after a blow-up; see error()).
     int advance(double until, double budget_ms, int max_steps) {
         if (!sim_ || failed_) return 0;
-        const JobSystem::HoldGuard hold(*jobs_);  // the worker spins through the batch's serial stretches
         const double start = emscripten_get_now();
         int steps = 0;
         while (sim_->time() < until && steps < max_steps) {
@@ -167,7 +166,6 @@ public:
     /// Takes exactly n steps (fewer after a blow-up); returns the steps taken.
     int step_n(int n) {
         if (!sim_ || failed_) return 0;
-        const JobSystem::HoldGuard hold(*jobs_);
         const double start = emscripten_get_now();
         int steps = 0;
         while (steps < n && take_step()) ++steps;

@@ -39,7 +39,6 @@ ThreadPoolJobSystem::ThreadPoolJobSystem(int threads) {
 }
 
 ThreadPoolJobSystem::~ThreadPoolJobSystem() {
-    held_.store(false, std::memory_order_release);
     {
         std::lock_guard<std::mutex> lock(mutex_);
         stop_.store(true, std::memory_order_release);
@@ -103,9 +102,7 @@ void ThreadPoolJobSystem::run(size_t task_count, TaskRef fn) {
     const size_t mine = drain(fn, task_count, gen);
     finished_tasks_.fetch_add(mine, std::memory_order_acq_rel);
     auto finished = [&] { return finished_tasks_.load(std::memory_order_seq_cst) == task_count; };
-    bool done = spin_until(finished, kSpinMicroseconds);
-    while (!done && held_.load(std::memory_order_acquire)) done = spin_until(finished, kSpinMicroseconds);
-    if (!done) {
+    if (!spin_until(finished, kSpinMicroseconds)) {
         std::unique_lock<std::mutex> lock(mutex_);
         caller_waiting_.store(true, std::memory_order_seq_cst);
         done_.wait(lock, finished);
@@ -121,13 +118,10 @@ void ThreadPoolJobSystem::worker_loop() {
         return g != seen && (g & 1) == 0;
     };
     for (;;) {
-        // Spin a little before sleeping (for as long as the pool is held): the next loop of a step usually
-        // starts within microseconds, and waking a sleeping thread costs tens of microseconds on a virtual
-        // machine.
-        while (!spin_until([&] { return next_run() || stop_.load(std::memory_order_relaxed); }, kSpinMicroseconds) &&
-               held_.load(std::memory_order_acquire)) {
-        }
-        if (!next_run() && !stop_.load(std::memory_order_acquire)) {
+        // Spin a little before sleeping: the next loop of a step usually starts within microseconds, and
+        // waking a sleeping thread costs tens of microseconds on a virtual machine.
+        if (!spin_until([&] { return next_run() || stop_.load(std::memory_order_relaxed); }, kSpinMicroseconds) &&
+            !stop_.load(std::memory_order_acquire)) {
             std::unique_lock<std::mutex> lock(mutex_);
             sleeping_workers_.fetch_add(1, std::memory_order_seq_cst);
             wake_.wait(lock, [&] { return stop_.load(std::memory_order_relaxed) || next_run(); });

@@ -46,23 +46,6 @@ public:
     virtual int thread_count() const = 0;
     /// Runs fn(task) for every task in [0, task_count); blocks until all have finished.
     virtual void run(size_t task_count, TaskRef fn) = 0;
-    /// While held, idle workers wait for the next run by spinning instead of sleeping: for a batch of
-    /// steps taken back to back, whose serial stretches between parallel loops are longer than the usual
-    /// spin. Costs a busy core per idle worker until released. Default: no effect.
-    virtual void hold(bool on) { (void)on; }
-
-    /// Holds `jobs` for the lifetime of the guard (JobSystem::hold).
-    class HoldGuard {
-    public:
-        /// Holds `jobs` until the guard is destroyed.
-        explicit HoldGuard(JobSystem& jobs) : jobs_(jobs) { jobs_.hold(true); }
-        ~HoldGuard() { jobs_.hold(false); }
-        HoldGuard(const HoldGuard&) = delete;
-        HoldGuard& operator=(const HoldGuard&) = delete;
-
-    private:
-        JobSystem& jobs_;
-    };
 };
 
 /// Runs every task on the calling thread, in order. Bit-for-bit deterministic.
@@ -84,6 +67,9 @@ public:
 /// step (about one loop in five at 40k 2D) and each loop after it waited for the wake-up. A run is handed
 /// to the workers and back without a lock (a generation counter, odd while the caller writes the callable,
 /// and a count of workers copying it); the mutex and the condition variables serve only threads that sleep.
+/// (Session 8 also let the browser's step batches hold the workers spinning through the serial stretches
+/// between loops; session 12 removed it: 2D dam break 40k, threads build, 6 interleaved page pairs, 163-259
+/// against 128-196 steps per second without and with it, docs/benchmarks-web.md.)
 class ThreadPoolJobSystem final : public JobSystem {
 public:
     /// Starts `threads` - 1 workers (threads <= 0 means std::thread::hardware_concurrency()).
@@ -94,7 +80,6 @@ public:
 
     int thread_count() const override { return static_cast<int>(workers_.size()) + 1; }
     void run(size_t task_count, TaskRef fn) override;
-    void hold(bool on) override { held_.store(on, std::memory_order_release); }
 
 private:
     void worker_loop();
@@ -115,7 +100,6 @@ private:
     alignas(64) std::atomic<size_t> finished_tasks_{0};  // tasks of the current run that have returned
     alignas(64) std::atomic<uint64_t> generation_{0};    // 2 x runs started; odd while run() writes fn_
     std::atomic<int> readers_{0};                        // workers copying fn_ and task_count_
-    alignas(64) std::atomic<bool> held_{false};          // hold(): idle workers spin until released
     std::atomic<int> sleeping_workers_{0};               // workers in wake_.wait (counted under mutex_)
     std::atomic<bool> caller_waiting_{false};            // run()'s caller is in done_.wait (set under mutex_)
     std::atomic<bool> stop_{false};       // set under mutex_
