@@ -69,7 +69,7 @@ public:
 /// and a count of workers copying it); the mutex and the condition variables serve only threads that sleep.
 /// (Session 8 also let the browser's step batches hold the workers spinning through the serial stretches
 /// between loops; session 12 removed it: 2D dam break 40k, threads build, 6 interleaved page pairs, 163-259
-/// against 128-196 steps per second without and with it, docs/benchmarks-web.md.)
+/// against 128-180 steps per second without and with it, docs/benchmarks-web.md.)
 class ThreadPoolJobSystem final : public JobSystem {
 public:
     /// Starts `threads` - 1 workers (threads <= 0 means std::thread::hardware_concurrency()).
