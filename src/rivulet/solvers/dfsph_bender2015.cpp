@@ -211,7 +211,8 @@ public:
         if (!started_ && largest <= ConvergenceDtLimit::kMaxCompression) dt_limit_.soft_start(w.def.solver);
         started_ = true;
         dt_limit_.record_compression(w.def.solver, last_dt_, largest);
-        const double dt = landing_dt(std::min(dt_free, dt_limit_.limit()), dt_cap);
+        const double dt_allowed = std::min(dt_free, dt_limit_.limit());  // before landing on dt_cap
+        const double dt = landing_dt(dt_allowed, dt_cap);
         const float fdt = static_cast<float>(dt);
         std::vector<float>& kappa = w.attribute(kappa_);
         std::vector<float>& kappa_v = w.attribute(kappa_v_);
@@ -231,7 +232,7 @@ public:
         // The soft start's steps are allowed ones, so a run starting at rest density corrects in full (scaled
         // by dt over dt_free they corrected 1/16 of the error, and pressure_wave_2d_rest's mean compression
         // rose to 0.2% at t = 0.01 s against the 0.1% asked).
-        const double allowed = dt_limit_.in_soft_start() ? std::min(dt_free, dt_limit_.limit()) : dt_free;
+        const double allowed = dt_limit_.in_soft_start() ? dt_allowed : dt_free;
         const int iterations = density_solve(w, fdt, static_cast<float>(dt / allowed), reached);
         dt_limit_.record(w.def.solver, dt, converged_ && div_converged, iterations);
         last_dt_ = fdt;
