@@ -68,6 +68,7 @@ enum class Field {
     speed,            ///< |v| (m/s).
     divergence,       ///< SPH velocity divergence (1/s).
     neighbor_count,   ///< Fluid + boundary neighbours within the support radius (count).
+    dynamic_pressure, ///< p - rho0 |g| depth below the local free surface (Pa): pressure waves without the hydrostatic part.
 };
 
 /// Arguments of the user-force hook, called once per step after all other forces.

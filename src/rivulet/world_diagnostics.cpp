@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "free_surface_depth.h"
 #include "world_internal.h"
 
 namespace rivulet {
@@ -86,6 +87,17 @@ template <int D>
 void World<D>::compute_field(Field field, float* out) const {
     const Kernel<D>& W = c.kernel;
     const float m = c.mass, rho0 = c.rest_density;
+    if (field == Field::dynamic_pressure) {
+        // p_i - rho0 |g| depth_i, depth below the free surface of the liquid above (free_surface_depth.h).
+        const float g = length(c.gravity);
+        if (g > 0.0f && fluid.size() > 0) {
+            free_surface_depths<D>(fluid.x.data(), fluid.size(), c.gravity * (-1.0f / g), c.spacing, out);
+            for (size_t i = 0; i < fluid.size(); ++i) out[i] = fluid.p[i] - rho0 * g * out[i];
+        } else {
+            std::copy(fluid.p.begin(), fluid.p.end(), out);
+        }
+        return;
+    }
     parallel_for(*jobs, fluid.size(), kGrain, [&](size_t b, size_t e) {
         for (size_t i = b; i < e; ++i) {
             switch (field) {
@@ -112,6 +124,7 @@ void World<D>::compute_field(Field field, float* out) const {
                     out[i] = static_cast<float>(count - 1);  // excluding itself
                     break;
                 }
+                case Field::dynamic_pressure: break;  // above
             }
         }
     });

@@ -56,8 +56,10 @@ enum HeaderSlot : int {
     kSolverIterations,      ///< Pressure iterations of the last step.
     kFailed,                ///< 1 once the run has blown up (see error()).
     kDimension,             ///< 2 or 3.
-    kFieldLow,              ///< 5th percentile of the displayed field (the page's auto range).
-    kFieldHigh,             ///< 99th percentile of the displayed field.
+    kFieldLow,              ///< Low end of the page's auto range: the 5th percentile of the displayed field, or for a
+                            ///< centred field centre - w: w the 99th percentile of |p| for the dynamic pressure
+                            ///< (centre 0), of rho - rho0 over the compressed particles for the density (centre rho0).
+    kFieldHigh,             ///< High end: the 99th percentile, or centre + w.
     kGeneration = 20,       ///< Written by the worker: which load/rebuild the frame belongs to.
     kFrameCount = 21,       ///< Written by the worker: particles in the frame buffer (0: buffer too small).
     kSequence = 22,         ///< Written by the worker: frame number.
@@ -65,7 +67,7 @@ enum HeaderSlot : int {
 };
 
 /// Number of per-particle fields (rivulet::Field values 0..kFieldCount-1).
-constexpr int kFieldCount = 5;
+constexpr int kFieldCount = 6;
 
 /// The current value of every top-level parameter as JSON: {"path": value, ...}.
 nlohmann::json values_of(const SimulationDef& def) {
@@ -188,11 +190,31 @@ public:
             hi = std::max(hi, v);
         }
         if (!(lo <= hi)) lo = hi = 0.0f;
-        // Percentiles for the auto range: a few surface particles with low density must not wash out the
-        // colours of the bulk.
-        scratch_.assign(field_.begin(), field_.end());
+        // Percentiles for the auto range, so that a few surface particles do not wash out the colours of the
+        // bulk. Density is centred on rest density and the dynamic pressure on zero, symmetric, so that the
+        // centre gets the colour map's middle colour.
+        const bool centred = f == static_cast<int>(Field::density) || f == static_cast<int>(Field::dynamic_pressure);
+        const float centre = f == static_cast<int>(Field::density) ? static_cast<float>(sim_->def().fluid.rest_density) : 0.0f;
+        // The density's half-width comes from the compressed particles alone: at a free surface the kernel sum
+        // reads low (a deficient neighbourhood, not an expansion), and in a small 3D scene those particles are
+        // a third of the liquid. They show at the blue end.
+        scratch_.clear();
+        for (float v : field_) {
+            if (!centred) scratch_.push_back(v);
+            else if (f != static_cast<int>(Field::density) || v > centre) scratch_.push_back(std::fabs(v - centre));
+        }
         float p_lo = lo, p_hi = hi;
-        if (scratch_.size() > 20) {
+        if (centred) {
+            float half = scratch_.empty() ? std::max(std::fabs(hi - centre), std::fabs(lo - centre))
+                                          : *std::max_element(scratch_.begin(), scratch_.end());
+            if (scratch_.size() > 20) {
+                const size_t k = scratch_.size() - 1 - scratch_.size() / 100;
+                std::nth_element(scratch_.begin(), scratch_.begin() + k, scratch_.end());
+                half = scratch_[k];
+            }
+            p_lo = centre - half;
+            p_hi = centre + half;
+        } else if (scratch_.size() > 20) {
             const size_t k_lo = scratch_.size() / 20, k_hi = scratch_.size() - 1 - scratch_.size() / 100;
             std::nth_element(scratch_.begin(), scratch_.begin() + k_lo, scratch_.end());
             p_lo = scratch_[k_lo];

@@ -122,6 +122,27 @@ describe('WebSimulation', () => {
     sim.delete();
   });
 
+  it('centres the density on rest density and takes the hydrostatic part off the dynamic pressure', () => {
+    const sim = new M.WebSimulation();
+    sim.load(scene('hydrostatic_2d'), 'hydrostatic_2d.json', 'particle_spacing=0.01');
+    sim.stepN(20);
+    const rho0 = JSON.parse(sim.valuesJson())['fluid.rest_density'];
+    sim.prepareFrame(0);  // density
+    let h = header(sim);
+    assert.ok(Math.abs((h.fieldLow + h.fieldHigh) / 2 - rho0) < 1e-3 * rho0, `density range ${h.fieldLow}..${h.fieldHigh}`);
+    assert.ok(h.fieldHigh > h.fieldLow);
+    sim.prepareFrame(1);  // pressure
+    const pressureHigh = header(sim).fieldHigh;
+    sim.prepareFrame(5);  // dynamic pressure
+    h = header(sim);
+    assert.equal(h.fieldId, 5);
+    assert.ok(Math.abs(h.fieldLow + h.fieldHigh) < 1e-6 * pressureHigh, `dynamic pressure range ${h.fieldLow}..${h.fieldHigh}`);
+    // A tank at rest: what is left after the hydrostatic part is a small share of the pressure (its 99th
+    // percentile is about rho0 g H).
+    assert.ok(h.fieldHigh < 0.25 * pressureHigh, `dynamic ${h.fieldHigh} Pa against pressure ${pressureHigh} Pa`);
+    sim.delete();
+  });
+
   it('applies runtime parameters in place and rebuilds for the others', () => {
     const sim = new M.WebSimulation();
     sim.load(scene('dam_break_2d'), 'dam_break_2d.json', 'particle_spacing=0.02');

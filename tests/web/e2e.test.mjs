@@ -92,10 +92,16 @@ describe('threads build (cross-origin isolated)', () => {
     record('field_switch', { densityToSpeed: differingFraction(a, b), speedToPressure: differingFraction(b, c) });
     assert.ok(differingFraction(a, b) > 0.01, 'density -> speed did not change the picture');
     assert.ok(differingFraction(b, c) > 0.01, 'speed -> pressure did not change the picture');
+    await page.evaluate(() => window.rivulet.set('view.field', 'dynamic_pressure'));
+    await frames(page, 6);
+    await shot(page, 'threads_field_dynamic_pressure');
+    assert.ok(differingFraction(c, await canvasPixels(page)) > 0.01, 'pressure -> dynamic pressure did not change the picture');
+    await page.evaluate(() => window.rivulet.set('view.field', 'pressure'));
+    await frames(page, 6);
     await page.evaluate(() => window.rivulet.set('view.colormap', 'viridis'));
     await frames(page, 6);
     const d = await canvasPixels(page);
-    assert.ok(differingFraction(c, d) > 0.01, 'classic -> viridis did not change the picture');
+    assert.ok(differingFraction(c, d) > 0.01, 'coolwarm -> viridis did not change the picture');
     await page.evaluate(() => window.rivulet.set('view.style', 'continuous'));
     await frames(page, 6);
     const e = await canvasPixels(page);
@@ -104,7 +110,7 @@ describe('threads build (cross-origin isolated)', () => {
     assert.ok(coveredFraction(e) > 0.05, 'continuous field view is empty');
     await page.evaluate(async () => {
       await window.rivulet.set('view.style', 'particles');
-      await window.rivulet.set('view.colormap', 'classic');
+      await window.rivulet.set('view.colormap', 'coolwarm');
       await window.rivulet.set('view.field', 'density');
       window.rivulet.resume();
     });

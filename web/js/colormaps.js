@@ -1,4 +1,6 @@
 // Colour maps as 256-entry RGBA tables (uploaded once as a 256x1 texture; the shaders look colours up).
+//   coolwarm: diverging blue - light grey - red (Moreland 2009), for fields centred on a value (density on
+//            rest density, dynamic pressure on zero: the centre is grey);
 //   classic: the original demo's blue-to-red (low values blue, high values red);
 //   viridis: perceptually uniform, colour-blind safe (van der Walt & Smith 2015), polynomial fit;
 //   turbo:   a smooth rainbow (Mikhailov 2019), polynomial fit.
@@ -6,7 +8,23 @@
 const clamp01 = (x) => Math.min(1, Math.max(0, x));
 
 /// Colour at t in [0, 1] as [r, g, b] in [0, 1].
+const coolwarmStops = [
+  [0.0, [0.2298, 0.2987, 0.7537]],
+  [0.25, [0.5543, 0.6900, 0.9955]],
+  [0.5, [0.8650, 0.8650, 0.8650]],
+  [0.75, [0.9566, 0.5980, 0.4773]],
+  [1.0, [0.7057, 0.0156, 0.1502]],
+];
+
 const maps = {
+  coolwarm: (t) => {
+    let k = 1;
+    while (k < coolwarmStops.length - 1 && t > coolwarmStops[k][0]) ++k;
+    const [t0, c0] = coolwarmStops[k - 1];
+    const [t1, c1] = coolwarmStops[k];
+    const u = clamp01((t - t0) / (t1 - t0));
+    return [0, 1, 2].map((i) => c0[i] + u * (c1[i] - c0[i]));
+  },
   classic: (t) => [t, 0.15 * (1 - Math.abs(2 * t - 1)), 1 - t],
   viridis: (t) => {
     const c = [
@@ -34,11 +52,14 @@ const maps = {
 };
 
 /// Names of the colour maps, the default first.
-export const colormapNames = ['classic', 'viridis', 'turbo'];
+export const colormapNames = ['coolwarm', 'classic', 'viridis', 'turbo'];
+
+/// The colour map a page starts with.
+export const defaultColormap = colormapNames[0];
 
 /// The map as 256 RGBA bytes per entry (Uint8Array of 1024).
 export function colormapTable(name) {
-  const f = maps[name] || maps.classic;
+  const f = maps[name] || maps[defaultColormap];
   const out = new Uint8Array(256 * 4);
   for (let i = 0; i < 256; ++i) {
     const [r, g, b] = f(i / 255);

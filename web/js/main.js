@@ -3,7 +3,7 @@
 // numbers and plots, keeps the state in the URL, and exposes window.rivulet for automation.
 import GUI from '../vendor/lil-gui.esm.js';
 import { Renderer } from './renderer.js';
-import { colormapNames, colormapGradient } from './colormaps.js';
+import { colormapNames, colormapGradient, defaultColormap } from './colormaps.js';
 import { buildParameterControls } from './controls.js';
 import { Plots } from './plots.js';
 import { parseQuery, formatQuery, valueText } from './url.js';
@@ -16,7 +16,10 @@ const FIELDS = [
   { name: 'speed', unit: 'm/s' },
   { name: 'divergence', unit: '1/s' },
   { name: 'neighbor_count', unit: 'neighbours' },
+  { name: 'dynamic_pressure', unit: 'Pa' },
 ];
+/// Fields whose auto range is centred (density on rest density, dynamic pressure on zero).
+const CENTRED = new Set(['density', 'dynamic_pressure']);
 const fieldIndex = (name) => Math.max(0, FIELDS.findIndex((f) => f.name === name));
 
 const $ = (id) => document.getElementById(id);
@@ -35,7 +38,7 @@ class App {
     this.sceneTexts = new Map();
     this.overrides = new Map(); // effective --set overrides of the current scene (path -> text)
     this.values = {};
-    this.view = { field: 'density', colormap: 'classic', style: 'particles', autoRange: true, lo: 0, hi: 1, points: 1 };
+    this.view = { field: 'density', colormap: defaultColormap, style: 'particles', autoRange: true, lo: 0, hi: 1, points: 1 };
     this.run = { paused: false, stepsPerFrame: 0, speed: 1 };
     this.pointer = { mode: 'stir', radius: 0.05, strength: 50, drag: 40, tool3d: 'orbit' };
     this.numbers = { fps: 0, stepsPerSecond: 0, realTimeFactor: 0 };
@@ -427,7 +430,7 @@ class App {
     if (!this.sceneName) return;
     const view = {};
     if (this.view.field !== 'density') view['view.field'] = this.view.field;
-    if (this.view.colormap !== 'classic') view['view.colormap'] = this.view.colormap;
+    if (this.view.colormap !== defaultColormap) view['view.colormap'] = this.view.colormap;
     if (this.view.style !== 'particles') view['view.style'] = this.view.style;
     if (!this.view.autoRange) view['view.range'] = `${this.view.lo},${this.view.hi}`;
     if (this.view.points !== 1) view['view.points'] = String(this.view.points);
@@ -551,7 +554,7 @@ class App {
     viewF.add(this.view, 'colormap', colormapNames).name('colour map').onChange(() => this.applyView() || this.writeUrl());
     this.styleController = viewF.add(this.view, 'style', ['particles', 'continuous']).name('2D style')
       .onChange(() => this.applyView() || this.writeUrl());
-    viewF.add(this.view, 'autoRange').name('auto range (5-99%)').onChange(() => this.writeUrl());
+    viewF.add(this.view, 'autoRange').name('auto range (5-99%; centred: 99%)').onChange(() => this.writeUrl());
     this.rangeGui = [
       viewF.add(this.view, 'lo').name('range min').decimals(4).onFinishChange(() => this.fixRange()),
       viewF.add(this.view, 'hi').name('range max').decimals(4).onFinishChange(() => this.fixRange()),
@@ -647,12 +650,13 @@ class App {
 
   updateLegend() {
     const f = FIELDS[fieldIndex(this.view.field)];
-    $('legend-name').textContent = `${f.name.replace('_', ' ')} (${f.unit})`;
+    $('legend-name').textContent = `${f.name.replaceAll('_', ' ')} (${f.unit})`;
     $('legend-bar').style.background = colormapGradient(this.view.colormap);
     const fmt = (x) => (Math.abs(x) >= 1e4 || (Math.abs(x) < 1e-2 && x !== 0) ? x.toExponential(2) : x.toPrecision(4));
     $('legend-lo').textContent = fmt(this.view.lo);
     $('legend-hi').textContent = fmt(this.view.hi);
-    $('legend-mode').textContent = this.view.autoRange ? 'auto range' : 'fixed range';
+    const centre = f.name === 'density' ? 'auto, centred on ρ₀' : 'auto, centred on 0';
+    $('legend-mode').textContent = !this.view.autoRange ? 'fixed range' : CENTRED.has(f.name) ? centre : 'auto range';
   }
 
   showError(message, unexpected = false) {

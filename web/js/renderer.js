@@ -1,7 +1,7 @@
 // WebGL2 renderer: particles as round point sprites (2D), a kernel-splatted continuous field (2D), and shaded
 // sphere impostors with an orbit camera (3D). Colours come from a 256x1 colour-map texture indexed by the
 // particle field normalised to the current range, so a frame costs two buffer uploads and a few draw calls.
-import { colormapTable } from './colormaps.js';
+import { colormapTable, defaultColormap } from './colormaps.js';
 
 const VS_POINTS_2D = `#version 300 es
 layout(location = 0) in vec2 a_pos;
@@ -194,7 +194,7 @@ export class Renderer {
     this.spheres = program(gl, VS_SPHERES, FS_SPHERES);
     this.lines = program(gl, VS_LINES, FS_LINES);
     this.cmapTex = gl.createTexture();
-    this.setColormap('classic');
+    this.setColormap(defaultColormap);
     this.fluidVao = gl.createVertexArray();
     this.posBuf = gl.createBuffer();
     this.valBuf = gl.createBuffer();
