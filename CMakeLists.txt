@@ -55,6 +55,28 @@ if(EXISTS ${CMAKE_SOURCE_DIR}/src/cli/CMakeLists.txt)
   add_subdirectory(src/cli)
 endif()
 
+# The Python module (src/python, into build/python/), for Debian's /usr/bin/python3 when it exists; on by
+# default when pybind11 is found, so that a machine without it still builds the rest.
+if(NOT DEFINED Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
+  set(Python3_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "Python interpreter of the rivulet module and its tests")
+endif()
+find_package(Python3 COMPONENTS Interpreter Development.Module)
+if(Python3_FOUND)
+  find_package(pybind11 2.6 CONFIG QUIET)
+endif()
+option(RIVULET_BUILD_PYTHON "Build the rivulet Python module (needs pybind11)" ${pybind11_FOUND})
+if(RIVULET_BUILD_PYTHON)
+  if(NOT pybind11_FOUND)
+    message(FATAL_ERROR "RIVULET_BUILD_PYTHON needs pybind11 (Debian: pybind11-dev) and Python 3 headers")
+  endif()
+  # The module links the static libraries into a shared object, so they are position independent;
+  # without semantic interposition they are compiled as they would be for the executables alone.
+  set_target_properties(rivulet rivulet_io PROPERTIES POSITION_INDEPENDENT_CODE ON)
+  target_compile_options(rivulet PRIVATE -fno-semantic-interposition)
+  target_compile_options(rivulet_io PRIVATE -fno-semantic-interposition)
+  add_subdirectory(src/python)
+endif()
+
 if(RIVULET_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
