@@ -4,6 +4,8 @@
 set -euo pipefail
 packages=(cmake g++ make nlohmann-json3-dev libcli11-dev libfmt-dev libgtest-dev libgmock-dev libbenchmark-dev
           python3-vtk9 python3-matplotlib python3-numpy emscripten chromium valgrind)
+# The Python module (src/python) and its tests.
+packages+=(pybind11-dev python3-dev python3-pytest)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
