@@ -48,11 +48,15 @@ public:
 /// The names Simulation.field() accepts, in rivulet::Field order.
 const char* const kFieldNames[] = {"density", "pressure", "speed", "divergence", "neighbor_count"};
 
-/// A Python value as the JSON text of a "path=VALUE" override: NumPy scalars and arrays through tolist().
+/// A Python value (or a whole scene dict) as JSON text; NumPy scalars and arrays, anywhere in it, through tolist().
 std::string json_value(py::handle value) {
+    const py::cpp_function numpy_to_list([](py::object o) -> py::object {
+        if (py::hasattr(o, "tolist")) return o.attr("tolist")();
+        throw py::type_error("cannot write " + py::repr(o).cast<std::string>() + " as scene JSON");
+    });
     py::object v = py::reinterpret_borrow<py::object>(value);
     if (py::hasattr(v, "tolist")) v = v.attr("tolist")();
-    return py::module_::import("json").attr("dumps")(v).cast<std::string>();
+    return py::module_::import("json").attr("dumps")(v, py::arg("default") = numpy_to_list).cast<std::string>();
 }
 
 /// Overrides as the CLI's --set strings: a dict {dotted.path: value} or a list of "path=VALUE" strings.
@@ -96,6 +100,8 @@ py::array_t<T> copy_array(const T* data, size_t count, int columns) {
 /// A simulation with its job system, driven from Python.
 class PySimulation {
 public:
+    /// Loads `scene` (shipped name, path or dict) with `overrides` and builds the simulation on a job system of
+    /// `threads` (1 serial, 0 every hardware thread). Raises ValueError with the loader's message.
     PySimulation(py::handle scene, py::handle overrides, int threads) {
         const std::vector<std::string> sets = override_texts(overrides);
         SimulationDef def;
@@ -202,10 +208,15 @@ public:
         hook_ = py::none();
     }
 
-    py::array_t<float> positions() const { return vectors(sim_->positions()); }
-    py::array_t<float> velocities() const { return vectors(sim_->velocities()); }
+    /// Fluid positions (m), (N, dimension), a copy.
+    py::array_t<float> positions() const { return vectors(idle().positions()); }
+    /// Fluid velocities (m/s), (N, dimension), a copy.
+    py::array_t<float> velocities() const { return vectors(idle().velocities()); }
+    /// Fluid densities (kg/m^3), (N,), a copy.
     py::array_t<float> densities() const { return copy_array(idle().densities(), sim_->fluid_count(), 1); }
+    /// Fluid pressures (Pa), (N,), a copy.
     py::array_t<float> pressures() const { return copy_array(idle().pressures(), sim_->fluid_count(), 1); }
+    /// Stable particle ids, (N,), a copy.
     py::array_t<uint32_t> ids() const { return copy_array(idle().ids(), sim_->fluid_count(), 1); }
 
     /// A read-only view of the boundary positions that keeps `self` alive (the core never moves them).
@@ -276,9 +287,13 @@ public:
         return d;
     }
 
+    /// The definition in force as scene JSON data.
     py::object scene() const { return from_json(scene_to_json(idle().def())); }
+    /// The core simulation (raises while another thread steps it).
     const Simulation& sim() const { return idle(); }
+    /// The scene file, or "scene dict".
     const std::string& source() const { return source_; }
+    /// Why the run blew up, or "".
     const std::string& error() const { return error_; }
 
 private:
@@ -321,6 +336,7 @@ private:
                                       copy_array(sim_->ids(), a.count, 1));
             if (result.is_none()) return;
             auto acc = py::array_t<float, py::array::c_style | py::array::forcecast>::ensure(result);
+            if (!acc) PyErr_Clear();  // replaced by the message below
             if (!acc || acc.ndim() != 2 || acc.shape(0) != static_cast<py::ssize_t>(a.count) || acc.shape(1) != d)
                 throw py::value_error("user force: expected None or an array of shape (" + std::to_string(a.count) +
                                       ", " + std::to_string(d) + ") of accelerations (m/s^2), got " +
@@ -339,7 +355,6 @@ private:
     }
 
     py::array_t<float> vectors(const float* data) const {
-        idle();
         return copy_array(data, sim_->fluid_count(), sim_->dimension());
     }
 

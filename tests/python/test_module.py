@@ -197,7 +197,7 @@ def test_python_user_force_changes_momentum_as_newton_says():
     # A block at rest in zero gravity, far from the walls: only the user force acts on the whole.
     scene = rivulet.load_scene("dam_break_2d", dict(COARSE, gravity=[0, 0]))
     scene["domain"] = {"min": [0, 0], "max": [0.4, 0.4]}
-    scene["fluid_blocks"] = [{"min": [0.15, 0.15], "max": [0.25, 0.25]}]
+    scene["fluid_blocks"] = [{"min": np.array([0.15, 0.15]), "max": [np.float32(0.25), 0.25]}]  # NumPy in a dict
     sim = rivulet.Simulation(scene, threads=1)
     accel = np.array([1.0, 0.5], dtype=np.float32)
     calls = []
