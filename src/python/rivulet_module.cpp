@@ -45,8 +45,6 @@ public:
     using std::runtime_error::runtime_error;
 };
 
-/// The names Simulation.field() accepts, in rivulet::Field order.
-const char* const kFieldNames[] = {"density", "pressure", "speed", "divergence", "neighbor_count"};
 
 /// A Python value (or a whole scene dict) as JSON text; NumPy scalars and arrays, anywhere in it, through tolist().
 std::string json_value(py::handle value) {
@@ -428,7 +426,7 @@ Bad scenes and overrides raise ValueError with the loader's message.)")
         .def("clear_user_force", &PySimulation::clear_user_force, "Removes the user force.")
         .def("field", &PySimulation::field, py::arg("name"),
              "A per-particle field, (N,) float32: density (kg/m^3), pressure (Pa), speed (m/s), divergence "
-             "(1/s) or neighbor_count.")
+             "(1/s), neighbor_count or dynamic_pressure (Pa: p - rho0 |g| depth below the local free surface).")
         .def("stats", &PySimulation::stats,
              "Whole-fluid diagnostics: the stats.csv columns (solver iterations of the last step) and momentum.")
         .def("solver_report", &PySimulation::solver_report,

@@ -71,6 +71,12 @@ enum class Field {
     dynamic_pressure, ///< p - rho0 |g| depth below the local free surface (Pa): pressure waves without the hydrostatic part.
 };
 
+/// Number of Field values.
+constexpr int kFieldCount = 6;
+/// The name of each Field, in Field order (the web page's and the Python module's field names).
+constexpr const char* kFieldNames[kFieldCount] = {"density",    "pressure",       "speed",
+                                                  "divergence", "neighbor_count", "dynamic_pressure"};
+
 /// Arguments of the user-force hook, called once per step after all other forces.
 struct UserForceArgs {
     int dimension = 2;            ///< 2 or 3.

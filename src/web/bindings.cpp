@@ -66,8 +66,6 @@ enum HeaderSlot : int {
     kHeaderSize = 24,
 };
 
-/// Number of per-particle fields (rivulet::Field values 0..kFieldCount-1).
-constexpr int kFieldCount = 6;
 
 /// The current value of every top-level parameter as JSON: {"path": value, ...}.
 nlohmann::json values_of(const SimulationDef& def) {
