@@ -23,6 +23,15 @@ struct RunArgs {
     std::string out;                   ///< --out; empty: out/<scene name>.
     int threads = 0;                   ///< --threads; 0: hardware threads.
     bool quiet = false;                ///< --quiet: no progress bar.
+    double checkpoint_every = 0.0;     ///< --checkpoint-every (s); 0: no checkpoints.
+};
+
+/// Options of `rivulet resume`.
+struct ResumeArgs {
+    std::string dir;                   ///< The run's output directory.
+    double until = -1.0;               ///< --until (s); < 0: the run's end time.
+    int threads = 0;                   ///< --threads; 0: the run's.
+    bool quiet = false;                ///< --quiet: no progress bar.
 };
 
 /// Options of `rivulet bench`.
@@ -38,6 +47,8 @@ struct BenchArgs {
 
 /// `rivulet run`.
 int run_command(const RunArgs& args);
+/// `rivulet resume`.
+int resume_command(const ResumeArgs& args);
 /// `rivulet bench`.
 int bench_command(const BenchArgs& args);
 /// `rivulet scenes`.

@@ -37,6 +37,19 @@ int main(int argc, char** argv) {
                                                   "bit-for-bit deterministic)")
         ->check(CLI::Range(1, 1024));
     run_cmd->add_flag("--quiet,-q", run.quiet, "No progress bar (the summary line is still printed)");
+    run_cmd->add_option("--checkpoint-every", run.checkpoint_every,
+                        "Keep the latest checkpoint in DIR/checkpoint/, written at the first frame at or after each "
+                        "multiple of this many simulated seconds (see `rivulet resume`)")
+        ->check(CLI::PositiveNumber);
+
+    ResumeArgs resume;
+    CLI::App* resume_cmd = app.add_subcommand("resume", "Continue a run from its checkpoint (DIR/checkpoint/), with its "
+                                                        "scene and options, appending frames and table rows");
+    resume_cmd->add_option("dir", resume.dir, "The run's output directory")->required();
+    resume_cmd->add_option("--until", resume.until, "Stop at this simulated time (s) instead of the run's end time")
+        ->check(CLI::NonNegativeNumber);
+    resume_cmd->add_option("--threads", resume.threads, "Worker threads (default: the run's)")->check(CLI::Range(1, 1024));
+    resume_cmd->add_flag("--quiet,-q", resume.quiet, "No progress bar (the summary line is still printed)");
 
     BenchArgs bench;
     CLI::App* bench_cmd = app.add_subcommand("bench", "Time simulation steps of a scene (no output files)");
@@ -67,6 +80,7 @@ int main(int argc, char** argv) {
     }
     try {
         if (app.got_subcommand("run")) return run_command(run);
+        if (app.got_subcommand("resume")) return resume_command(resume);
         if (app.got_subcommand("bench")) return bench_command(bench);
         if (app.got_subcommand("scenes")) return scenes_command();
         if (app.got_subcommand("params")) return params_command(params_json);

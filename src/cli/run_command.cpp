@@ -1,7 +1,9 @@
-// `rivulet run`: load a scene, simulate it headless and write frames and stats.
+// `rivulet run`: load a scene, simulate it headless and write frames, stats and checkpoints; `rivulet resume`:
+// continue such a run from its checkpoint.
 #include <unistd.h>
 
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <thread>
@@ -9,6 +11,7 @@
 #include "cli/commands.h"
 #include "cli/progress.h"
 #include "io/atomic_file.h"
+#include "io/checkpoint.h"
 #include "io/output.h"
 #include "scene/scene.h"
 #include "simulation.h"
@@ -75,11 +78,100 @@ void print_summary(const Simulation& sim, const Tally& tally, double wall, const
     std::fflush(stdout);
 }
 
+/// Where a run stands in its schedule of frames and checkpoints.
+struct Schedule {
+    uint64_t next_frame = 0;        ///< k of the next output instant start_time + k output.interval (0: the start).
+    double checkpoint_every = 0.0;  ///< s of simulated time; 0: no checkpoints.
+    double next_checkpoint = 0.0;   ///< Simulated time of the next checkpoint (s).
+};
+
+/// What a run needs besides its simulation and output directory.
+struct RunSetup {
+    SimulationDef def;       ///< The definition in force (end time included).
+    std::string scene_name;  ///< For messages and the checkpoint.
+    std::string dir;         ///< Output directory.
+    int threads = 0;         ///< --threads as given (0: all hardware threads), kept in checkpoints.
+    bool quiet = false;      ///< No progress bar.
+};
+
+/// The checkpoint of the run's present state (just after a frame).
+Checkpoint make_checkpoint(const Simulation& sim, const OutputDir& out, const RunSetup& run, const Schedule& schedule) {
+    Checkpoint c;
+    c.scene_json = scene_to_json(run.def);
+    c.scene_name = run.scene_name;
+    c.threads = run.threads;
+    c.checkpoint_every = schedule.checkpoint_every;
+    c.next_checkpoint = schedule.next_checkpoint;
+    c.next_frame = schedule.next_frame;
+    c.time = sim.time();
+    c.output = out.progress();
+    c.dimension = sim.dimension();
+    c.fluid_count = sim.fluid_count();
+    c.boundary_count = sim.boundary_count();
+    c.state = sim.save_state();
+    return c;
+}
+
+/// Steps through the frames from schedule.next_frame to the end time (frame 0 is the state as given), writing a frame at each output
+/// instant and a checkpoint at the first one at or after each multiple of checkpoint_every; returns the
+/// exit code.
+int simulate(Simulation& sim, OutputDir& out, const RunSetup& run, Schedule schedule) {
+    const SimulationDef& def = run.def;
+    const bool progress_on = !run.quiet && isatty(fileno(stderr));
+    ProgressBar progress(progress_on, def.start_time, def.end_time, sim.fluid_count());
+    Tally tally;
+    const auto began = std::chrono::steady_clock::now();
+    auto wall = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - began).count(); };
+    try {
+        const double interval = def.output.interval;
+        const double tolerance = 1e-9 * interval;
+        for (uint64_t& k = schedule.next_frame;; ) {
+            const double target = std::min(def.start_time + static_cast<double>(k) * interval, def.end_time);
+            // One step at a time toward `target`; the steps before it even out so that the frame is at
+            // exactly `target` (Simulation::step_toward).
+            while (!sim.arrived(target)) {
+                const double t0 = sim.time();
+                const uint64_t s0 = sim.step_count();
+                const StepResult r = sim.step_toward(target);
+                if (!r.ok) {
+                    tally.steps_taken(sim.step_count() - s0, sim.time() - t0, sim.solver_report());
+                    progress.finish();
+                    std::fprintf(stderr, "rivulet: the simulation %s\n", r.message.c_str());
+                    out.write_last_good(sim, tally.frame_iterations(), tally.frame_divergence_iterations());
+                    std::fprintf(stderr, "rivulet: kept %zu frame(s) and wrote the last good state (t = %.6g s) as "
+                                 "last_good in %s\n", out.frames_written(), sim.time(), run.dir.c_str());
+                    print_summary(sim, tally, wall(), run.dir, false);
+                    return kExitBlowUp;
+                }
+                tally.steps_taken(sim.step_count() - s0, sim.time() - t0, sim.solver_report());
+                progress.update(sim.time(), tally.steps);
+            }
+            tally.frame(out.write_frame(sim, tally.frame_iterations(), tally.frame_divergence_iterations()));
+            ++k;
+            const double every = schedule.checkpoint_every;
+            if (every > 0 && target >= schedule.next_checkpoint - tolerance) {
+                // The next multiple of `every` after this frame.
+                const double passed = std::floor((target - def.start_time) / every + 1e-9);
+                schedule.next_checkpoint = def.start_time + (passed + 1.0) * every;
+                write_checkpoint(run.dir, make_checkpoint(sim, out, run, schedule));
+            }
+            if (target >= def.end_time - tolerance) break;
+        }
+    } catch (const IoError& e) {
+        progress.finish();
+        std::fprintf(stderr, "rivulet: %s\n", e.what());
+        return kExitFailure;
+    }
+    progress.finish();
+    print_summary(sim, tally, wall(), run.dir, true);
+    return kExitOk;
+}
+
 }  // namespace
 
 int run_command(const RunArgs& args) {
     // 1. The scene, with the command line's overrides (all checked before anything is written).
-    SimulationDef def;
+    RunSetup run;
     std::string path;
     try {
         path = find_scene(args.scene);
@@ -87,14 +179,19 @@ int run_command(const RunArgs& args) {
         if (args.until >= 0) overrides.push_back("end_time=" + number_arg(args.until));
         if (args.every > 0) overrides.push_back("output.interval=" + number_arg(args.every));
         if (!args.format.empty()) overrides.push_back("output.format=" + args.format);
-        def = load_scene(path, overrides);
+        run.def = load_scene(path, overrides);
     } catch (const SceneError& e) {
         std::fprintf(stderr, "rivulet: %s\n", e.what());
         return kExitBadInput;
     }
+    const SimulationDef& def = run.def;
+    run.scene_name = scene_name(path);
+    run.threads = args.threads;
+    run.quiet = args.quiet;
 
     // 2. The output directory: creatable and writable, before any simulation work.
-    const std::string dir = args.out.empty() ? (fs::path("out") / scene_name(path)).string() : args.out;
+    run.dir = args.out.empty() ? (fs::path("out") / run.scene_name).string() : args.out;
+    const std::string& dir = run.dir;
     std::error_code ec;
     const bool existed = fs::exists(dir, ec);
     std::unique_ptr<OutputDir> out;
@@ -116,49 +213,86 @@ int run_command(const RunArgs& args) {
         return kExitBadInput;
     }
 
-    const bool progress_on = !args.quiet && isatty(fileno(stderr));
-    ProgressBar progress(progress_on, def.start_time, def.end_time, sim->fluid_count());
-    Tally tally;
-    const auto began = std::chrono::steady_clock::now();
-    auto wall = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - began).count(); };
+    // An earlier run's checkpoint does not belong to this one.
+    fs::remove(checkpoint_file(dir), ec);
+    Schedule schedule;
+    schedule.checkpoint_every = args.checkpoint_every;
+    schedule.next_checkpoint = def.start_time + args.checkpoint_every;
     try {
         out->write_scene(scene_to_json(def));
         out->write_boundary(*sim);
-        tally.frame(out->write_frame(*sim, 0.0, 0.0));
-        const double interval = def.output.interval;
-        const double tolerance = 1e-9 * interval;
-        for (uint64_t k = 1;; ++k) {
-            const double target = std::min(def.start_time + static_cast<double>(k) * interval, def.end_time);
-            // One step at a time toward `target`; the steps before it even out so that the frame is at
-            // exactly `target` (Simulation::step_toward).
-            while (!sim->arrived(target)) {
-                const double t0 = sim->time();
-                const uint64_t s0 = sim->step_count();
-                const StepResult r = sim->step_toward(target);
-                if (!r.ok) {
-                    tally.steps_taken(sim->step_count() - s0, sim->time() - t0, sim->solver_report());
-                    progress.finish();
-                    std::fprintf(stderr, "rivulet: the simulation %s\n", r.message.c_str());
-                    out->write_last_good(*sim, tally.frame_iterations(), tally.frame_divergence_iterations());
-                    std::fprintf(stderr, "rivulet: kept %zu frame(s) and wrote the last good state (t = %.6g s) as "
-                                 "last_good in %s\n", out->frames_written(), sim->time(), dir.c_str());
-                    print_summary(*sim, tally, wall(), dir, false);
-                    return kExitBlowUp;
-                }
-                tally.steps_taken(sim->step_count() - s0, sim->time() - t0, sim->solver_report());
-                progress.update(sim->time(), tally.steps);
-            }
-            tally.frame(out->write_frame(*sim, tally.frame_iterations(), tally.frame_divergence_iterations()));
-            if (target >= def.end_time - tolerance) break;
-        }
     } catch (const IoError& e) {
-        progress.finish();
         std::fprintf(stderr, "rivulet: %s\n", e.what());
         return kExitFailure;
     }
-    progress.finish();
-    print_summary(*sim, tally, wall(), dir, true);
-    return kExitOk;
+    return simulate(*sim, *out, run, schedule);
+}
+
+int resume_command(const ResumeArgs& args) {
+    // Everything is checked before anything is written: the checkpoint, its scene, the state's fit.
+    Checkpoint cp;
+    try {
+        cp = read_checkpoint(args.dir);
+    } catch (const CheckpointError& e) {
+        std::fprintf(stderr, "rivulet: %s\n", e.what());
+        return kExitBadInput;
+    }
+    const std::string path = checkpoint_file(args.dir);
+    RunSetup run;
+    try {
+        std::vector<std::string> overrides;
+        if (args.until >= 0) overrides.push_back("end_time=" + number_arg(args.until));
+        run.def = parse_scene(cp.scene_json, path + " (its scene)", overrides);
+    } catch (const SceneError& e) {
+        std::fprintf(stderr, "rivulet: %s\n", e.what());
+        return kExitBadInput;
+    }
+    const SimulationDef& def = run.def;
+    if (def.end_time <= cp.time + 1e-9 * def.output.interval) {
+        if (args.until >= 0)
+            std::fprintf(stderr, "rivulet: --until %.6g is not after the time of %s, t = %.6g s\n", args.until,
+                         path.c_str(), cp.time);
+        else
+            std::fprintf(stderr, "rivulet: %s is at the run's end time, t = %.6g s: nothing to resume (--until SECONDS "
+                         "runs it further)\n", path.c_str(), cp.time);
+        return kExitBadInput;
+    }
+    run.scene_name = cp.scene_name;
+    run.dir = args.dir;
+    run.threads = args.threads > 0 ? args.threads : cp.threads;
+    run.quiet = args.quiet;
+
+    std::unique_ptr<JobSystem> jobs = make_job_system(run.threads);
+    std::unique_ptr<Simulation> sim;
+    try {
+        sim = std::make_unique<Simulation>(def, jobs.get());
+        if (static_cast<uint64_t>(sim->dimension()) != static_cast<uint64_t>(cp.dimension) ||
+            sim->fluid_count() != cp.fluid_count || sim->boundary_count() != cp.boundary_count) {
+            std::fprintf(stderr, "rivulet: %s: its scene makes %zu fluid and %zu boundary particles in %dD, the "
+                         "checkpoint has %llu and %llu in %dD\n", path.c_str(), sim->fluid_count(), sim->boundary_count(),
+                         sim->dimension(), static_cast<unsigned long long>(cp.fluid_count),
+                         static_cast<unsigned long long>(cp.boundary_count), cp.dimension);
+            return kExitBadInput;
+        }
+        sim->load_state(cp.state);
+    } catch (const SetupError& e) {
+        std::fprintf(stderr, "rivulet: %s: %s\n", path.c_str(), e.what());
+        return kExitBadInput;
+    }
+
+    std::unique_ptr<OutputDir> out;
+    try {
+        out = std::make_unique<OutputDir>(run.dir, parse_frame_format(def.output.format), cp.output, def.probes);
+        out->write_scene(scene_to_json(def));  // the end time of --until
+    } catch (const IoError& e) {
+        std::fprintf(stderr, "rivulet: %s\n", e.what());
+        return kExitFailure;
+    }
+    Schedule schedule;
+    schedule.next_frame = cp.next_frame;
+    schedule.checkpoint_every = cp.checkpoint_every;
+    schedule.next_checkpoint = cp.next_checkpoint;
+    return simulate(*sim, *out, run, schedule);
 }
 
 }  // namespace rivulet::cli

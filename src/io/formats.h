@@ -4,6 +4,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "simulation.h"
@@ -47,6 +48,10 @@ public:
     void add(const std::string& file, double time);
     /// The .pvd text.
     std::string text() const;
+    /// The entries so far: file and simulated time (s).
+    const std::vector<std::pair<std::string, double>>& entries() const { return entries_; }
+    /// Replaces the entries (to continue a series from a checkpoint).
+    void restore(std::vector<std::pair<std::string, double>> entries) { entries_ = std::move(entries); }
 
 private:
     std::vector<std::pair<std::string, double>> entries_;
@@ -63,6 +68,13 @@ public:
     size_t rows() const { return rows_; }
     /// The CSV text with the header line.
     std::string text() const;
+    /// The rows so far, without the header.
+    const std::string& body() const { return body_; }
+    /// Replaces the rows (to continue a table from a checkpoint).
+    void restore(std::string body, size_t rows) {
+        body_ = std::move(body);
+        rows_ = rows;
+    }
 
 private:
     std::string body_;
@@ -80,6 +92,13 @@ public:
     size_t rows() const { return rows_; }
     /// The CSV text with the header line.
     std::string text() const;
+    /// The rows so far, without the header.
+    const std::string& body() const { return body_; }
+    /// Replaces the rows (to continue a table from a checkpoint).
+    void restore(std::string body, size_t rows) {
+        body_ = std::move(body);
+        rows_ = rows;
+    }
 
 private:
     std::string header_;

@@ -21,6 +21,52 @@ FrameFormat parse_frame_format(const std::string& name) {
 }
 
 OutputDir::OutputDir(std::string dir, FrameFormat format) : dir_(std::move(dir)), format_(format) {
+    open_dir();
+    std::error_code ec;
+    static const std::regex stale(R"((frame_[0-9]+|last_good)\.(vtp|csv)|probes\.csv)");
+    for (const fs::directory_entry& entry : fs::directory_iterator(dir_, ec))
+        if (entry.is_regular_file() && std::regex_match(entry.path().filename().string(), stale))
+            fs::remove(entry.path(), ec);
+}
+
+OutputDir::OutputDir(std::string dir, FrameFormat format, const OutputProgress& progress,
+                     const std::vector<ProbeDef>& probes)
+    : dir_(std::move(dir)), format_(format), frames_(progress.frames) {
+    open_dir();
+    std::error_code ec;
+    static const std::regex numbered(R"(frame_([0-9]+)\.(vtp|csv))"), last_good(R"(last_good\.(vtp|csv))");
+    for (const fs::directory_entry& entry : fs::directory_iterator(dir_, ec)) {
+        if (!entry.is_regular_file()) continue;
+        const std::string name = entry.path().filename().string();
+        std::smatch m;
+        const bool later = std::regex_match(name, m, numbered) && std::stoull(m[1].str()) >= progress.frames;
+        if (later || std::regex_match(name, last_good)) fs::remove(entry.path(), ec);
+    }
+    series_.restore(progress.series);
+    stats_.restore(progress.stats_rows, progress.stats_count);
+    if (format_ == FrameFormat::vtk) write_file_atomic(path("frames.pvd"), series_.text());
+    write_file_atomic(path("stats.csv"), stats_.text());
+    if (!probes.empty()) {
+        probes_ = std::make_unique<ProbeTable>(probes);
+        probes_->restore(progress.probe_rows, progress.probe_count);
+        write_file_atomic(path("probes.csv"), probes_->text());
+    }
+}
+
+OutputProgress OutputDir::progress() const {
+    OutputProgress p;
+    p.frames = frames_;
+    p.series = series_.entries();
+    p.stats_rows = stats_.body();
+    p.stats_count = stats_.rows();
+    if (probes_) {
+        p.probe_rows = probes_->body();
+        p.probe_count = probes_->rows();
+    }
+    return p;
+}
+
+void OutputDir::open_dir() {
     std::error_code ec;
     if (fs::exists(dir_, ec) && !fs::is_directory(dir_, ec))
         throw IoError("output directory " + dir_ + " exists and is not a directory");
@@ -31,10 +77,6 @@ OutputDir::OutputDir(std::string dir, FrameFormat format) : dir_(std::move(dir))
     if (!f) throw IoError("output directory " + dir_ + " is not writable: " + std::strerror(errno));
     std::fclose(f);
     std::remove(probe.c_str());
-    static const std::regex stale(R"((frame_[0-9]+|last_good)\.(vtp|csv)|probes\.csv)");
-    for (const fs::directory_entry& entry : fs::directory_iterator(dir_, ec))
-        if (entry.is_regular_file() && std::regex_match(entry.path().filename().string(), stale))
-            fs::remove(entry.path(), ec);
 }
 
 std::string OutputDir::path(const std::string& name) const { return (fs::path(dir_) / name).string(); }

@@ -6,6 +6,8 @@
 #pragma once
 #include <memory>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "io/formats.h"
 #include "simulation.h"
@@ -22,6 +24,17 @@ enum class FrameFormat {
 /// Parses "vtk", "csv" or "none"; throws std::invalid_argument otherwise.
 FrameFormat parse_frame_format(const std::string& name);
 
+/// What an output directory's tables hold so far (OutputDir::progress), kept in a checkpoint to continue
+/// them exactly where it was taken.
+struct OutputProgress {
+    size_t frames = 0;                                   ///< Numbered frames written.
+    std::vector<std::pair<std::string, double>> series;  ///< frames.pvd's entries (file, time in s).
+    std::string stats_rows;                              ///< stats.csv without its header.
+    size_t stats_count = 0;                              ///< Its rows.
+    std::string probe_rows;                              ///< probes.csv without its header ("" without probes).
+    size_t probe_count = 0;                              ///< Its rows.
+};
+
 /// Writes one run's files into a directory.
 class OutputDir {
 public:
@@ -29,6 +42,13 @@ public:
     /// files and the probes table of an earlier run (frame_*.vtp/.csv, last_good.*, probes.csv). Throws
     /// IoError naming the directory.
     OutputDir(std::string dir, FrameFormat format);
+    /// Reopens `dir` to continue a run from a checkpoint: removes the frames from number progress.frames on
+    /// and last_good.*, and rewrites frames.pvd, stats.csv and probes.csv (for a scene with `probes`) as
+    /// `progress` has them, dropping what was written after the checkpoint. Throws IoError naming the
+    /// directory.
+    OutputDir(std::string dir, FrameFormat format, const OutputProgress& progress, const std::vector<ProbeDef>& probes);
+    /// The tables so far, for a checkpoint.
+    OutputProgress progress() const;
 
     /// Writes scene.json.
     void write_scene(const std::string& scene_json);
@@ -46,6 +66,8 @@ public:
     size_t frames_written() const { return frames_; } ///< Numbered frames written.
 
 private:
+    // Creates dir_ if needed and checks that a file can be written there.
+    void open_dir();
     std::string path(const std::string& name) const;
     Stats write_state(const Simulation& sim, const std::string& stem, double solver_iterations,
                      double divergence_iterations);

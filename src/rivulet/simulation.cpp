@@ -1,6 +1,7 @@
 #include "simulation.h"
 
 #include <cmath>
+#include <cstring>
 #include <limits>
 
 #include "params.h"
@@ -36,6 +37,10 @@ public:
     virtual Stats stats() const = 0;
     virtual SolverReport report() const = 0;
     virtual std::vector<double> probe_values() const = 0;
+    /// Lists the world's and the solver's carried state.
+    virtual void carried_state(CarriedState& s) = 0;
+    /// After the carried state was overwritten.
+    virtual void carried_state_loaded() = 0;
 
     StepResult failure;  ///< Set once a step has failed; later steps return it.
 };
@@ -100,6 +105,11 @@ public:
     Stats stats() const override { return world_.stats(); }
     SolverReport report() const override { return solver_->report(); }
     std::vector<double> probe_values() const override { return sample_probes(world_); }
+    void carried_state(CarriedState& s) override {
+        world_.carried_state(s);
+        solver_->carried_state(s);
+    }
+    void carried_state_loaded() override { world_.carried_state_loaded(); }
 
 private:
     World<D> world_;
@@ -184,6 +194,42 @@ void Simulation::compute_field(Field field, float* out) const { impl_->compute_f
 Stats Simulation::stats() const { return impl_->stats(); }
 SolverReport Simulation::solver_report() const { return impl_->report(); }
 std::vector<double> Simulation::probe_values() const { return impl_->probe_values(); }
+
+std::vector<StateBlock> Simulation::save_state() const {
+    // Listing the fields takes their addresses without changing them; the bytes are only read here.
+    CarriedState carried;
+    const_cast<SimulationImpl&>(*impl_).carried_state(carried);
+    std::vector<StateBlock> blocks;
+    blocks.reserve(carried.fields().size());
+    for (const CarriedField& f : carried.fields()) {
+        const unsigned char* b = static_cast<const unsigned char*>(f.data);
+        blocks.push_back({f.name, std::vector<unsigned char>(b, b + f.bytes)});
+    }
+    return blocks;
+}
+
+void Simulation::load_state(const std::vector<StateBlock>& blocks) {
+    CarriedState carried;
+    impl_->carried_state(carried);
+    const std::vector<CarriedField>& fields = carried.fields();
+    // Check every block before changing anything.
+    std::vector<const StateBlock*> source(fields.size(), nullptr);
+    for (size_t k = 0; k < fields.size(); ++k) {
+        for (const StateBlock& b : blocks)
+            if (b.name == fields[k].name) source[k] = &b;
+        if (!source[k]) throw SetupError("the saved state has no \"" + fields[k].name + "\" (solver " + def().solver.name + ")");
+        if (source[k]->bytes.size() != fields[k].bytes)
+            throw SetupError("the saved state's \"" + fields[k].name + "\" has " + std::to_string(source[k]->bytes.size()) +
+                             " bytes, expected " + std::to_string(fields[k].bytes));
+    }
+    for (const StateBlock& b : blocks) {
+        bool known = false;
+        for (const CarriedField& f : fields) known = known || f.name == b.name;
+        if (!known) throw SetupError("the saved state has \"" + b.name + "\", which solver " + def().solver.name + " does not carry");
+    }
+    for (size_t k = 0; k < fields.size(); ++k) std::memcpy(fields[k].data, source[k]->bytes.data(), fields[k].bytes);
+    impl_->carried_state_loaded();
+}
 
 UserForce make_pointer_force(const PointerForce& force) {
     return [force](const UserForceArgs& args) {

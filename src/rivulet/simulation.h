@@ -61,6 +61,13 @@ struct Stats {
     double momentum[3] = {0, 0, 0};  ///< Sum of m v (kg m/s, per metre in 2D).
 };
 
+/// A named block of what a simulation carries from one step to the next (Simulation::save_state): raw bytes
+/// in the machine's byte order.
+struct StateBlock {
+    std::string name;                 ///< "time", "fluid.x", "dfsph.kappa", ...
+    std::vector<unsigned char> bytes; ///< Its value or array.
+};
+
 /// Per-particle fields that can be computed for display or output.
 enum class Field {
     density,          ///< rho (kg/m^3).
@@ -151,6 +158,17 @@ public:
     Stats stats() const;
     /// What the pressure solver reported for the last step.
     SolverReport solver_report() const;
+    /// Everything the simulation carries from one step to the next, as named blocks: time, step count, last
+    /// dt, every per-particle array in the present particle order (positions, velocities, densities,
+    /// pressures, ids and the solver's warm starts) and the solver's report and scalars (warm-start scales,
+    /// step-length limits). A simulation built from the same definition and given them by load_state()
+    /// continues bit for bit as this one would.
+    std::vector<StateBlock> save_state() const;
+    /// Restores the blocks of save_state() into a simulation built from the same definition. Throws
+    /// SetupError naming the first block that is missing, not expected or of another size; nothing is
+    /// changed then.
+    void load_state(const std::vector<StateBlock>& blocks);
+
     /// The present value of each probe of def().probes, in order: Pa for a pressure probe, m (the free
     /// surface's y) for a height probe (src/rivulet/probes.h; O(N) per probe).
     std::vector<double> probe_values() const;

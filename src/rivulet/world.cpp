@@ -129,9 +129,24 @@ void World<D>::configure(const SimulationDef& d) {
 }
 
 template <int D>
-size_t World<D>::add_attribute(float initial) {
+size_t World<D>::add_attribute(const std::string& name, float initial) {
     extra_.emplace_back(fluid.size(), initial);
+    extra_names_.push_back(name);
     return extra_.size() - 1;
+}
+
+template <int D>
+void World<D>::carried_state(CarriedState& s) {
+    s.scalar("time", time);
+    s.scalar("step", steps);
+    s.scalar("dt", dt);
+    s.array("fluid.x", fluid.x);
+    s.array("fluid.v", fluid.v);
+    s.array("fluid.a", fluid.a);
+    s.array("fluid.rho", fluid.rho);
+    s.array("fluid.p", fluid.p);
+    s.array("fluid.id", fluid.id);
+    for (size_t k = 0; k < extra_.size(); ++k) s.array(extra_names_[k], extra_[k]);
 }
 
 template class World<2>;

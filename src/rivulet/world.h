@@ -5,6 +5,7 @@
 #include <string>
 #include <vector>
 
+#include "carried_state.h"
 #include "eos/equation_of_state.h"
 #include "kernels/kernel.h"
 #include "kernels/kernel_table.h"
@@ -103,12 +104,23 @@ public:
     World(const SimulationDef& def, JobSystem& jobs);
     /// Re-derives constants from def (kernel, EoS, viscosity, mass, boundary volumes).
     void configure(const SimulationDef& def);
-    /// Registers a per-particle float attribute that is kept in cell order; returns its index.
-    size_t add_attribute(float initial = 0.0f);
+    /// Registers a per-particle float attribute that is kept in cell order and carried from step to step
+    /// (saved by name in checkpoints: "dfsph.kappa"); returns its index.
+    size_t add_attribute(const std::string& name, float initial = 0.0f);
     /// A registered attribute.
     std::vector<float>& attribute(size_t index) { return extra_[index]; }
     /// Drops every registered attribute (before a new solver registers its own).
-    void clear_attributes() { extra_.clear(); }
+    void clear_attributes() {
+        extra_.clear();
+        extra_names_.clear();
+    }
+    /// Lists what the world carries from one step to the next: time, step count, last dt and every fluid
+    /// array in the present particle order, registered attributes included (the boundary is rebuilt from
+    /// def). The per-step scratch (neighbour lists, XSPH and surface-tension terms) is not listed.
+    void carried_state(CarriedState& s);
+    /// Called after the carried state was overwritten (Simulation::load_state): the neighbour lists no
+    /// longer match the positions.
+    void carried_state_loaded() { list_valid_ = false; }
 
     // --- cell order (world_sort.cpp) ---
     /// Counting-sorts fluid particles into grid cells (keys in parallel, counting serial) and reorders every
@@ -318,6 +330,7 @@ private:
 
     bool wall_density_ = false;  // see use_wall_density()
     std::vector<std::vector<float>> extra_;
+    std::vector<std::string> extra_names_;  // the name of each attribute (add_attribute)
     // Fluid neighbour lists: one buffer of neighbour indices per kGrain chunk (filled in parallel without
     // atomics, capacity kept from step to step) and, per particle, the end of its entries in its chunk's
     // buffer (its begin is the previous particle's end, or 0 at a chunk start).

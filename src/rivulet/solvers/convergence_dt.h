@@ -22,6 +22,9 @@
 #pragma once
 #include <algorithm>
 #include <limits>
+#include <string>
+
+#include "carried_state.h"
 
 #include "simulation_def.h"
 
@@ -84,6 +87,13 @@ public:
                 soft_ = false;
             }
         }
+    }
+
+    /// Lists the limit's state for checkpoints (CarriedState), its names starting with `prefix`.
+    void carried_state(CarriedState& s, const std::string& prefix) {
+        s.scalar(prefix + "limit", limit_);
+        s.scalar(prefix + "last_largest", last_largest_);
+        s.scalar(prefix + "soft", soft_);
     }
 
 private:

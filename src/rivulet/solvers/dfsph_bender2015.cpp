@@ -82,7 +82,7 @@ constexpr float kExpansionRecovery = 0.2f;
 template <int D>
 class Dfsph final : public PressureSolver<D> {
 public:
-    explicit Dfsph(World<D>& w) : kappa_(w.add_attribute(0.0f)), kappa_v_(w.add_attribute(0.0f)) {}
+    explicit Dfsph(World<D>& w) : kappa_(w.add_attribute("dfsph.kappa")), kappa_v_(w.add_attribute("dfsph.kappa_v")) {}
 
     StepResult step(World<D>& w, double dt_cap) override {
         const size_t n = w.fluid.size();
@@ -145,6 +145,15 @@ public:
 
     size_t memory_bytes() const override {
         return neighbors_.memory_bytes() + vector_bytes(alpha_, gb_, dk_, vs_, partial_, partial_res_);
+    }
+
+protected:
+    void carried_scalars(CarriedState& s) override {
+        s.scalar("dfsph.last_dt", last_dt_);
+        s.scalar("dfsph.last_remainder", last_remainder_);
+        s.scalar("dfsph.converged", converged_);
+        s.scalar("dfsph.started", started_);
+        dt_limit_.carried_state(s, "dfsph.dt_limit.");
     }
 
 private:

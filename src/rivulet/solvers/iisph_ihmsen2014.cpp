@@ -101,7 +101,7 @@ constexpr double kSteadyTolerance = 0.1;
 template <int D>
 class Iisph final : public PressureSolver<D> {
 public:
-    explicit Iisph(World<D>& w) : steady_(w.add_attribute(0.0f)) {
+    explicit Iisph(World<D>& w) : steady_(w.add_attribute("iisph.steady_pressure")) {
         // Neighbours (self excluded) of a particle in a full rest lattice at the scene spacing, for the
         // free-surface test of the steady solve (as PCISPH and DFSPH).
         int full = 0;
@@ -226,6 +226,14 @@ public:
         return neighbors_.memory_bytes() + boundary_pressure_.memory_bytes() +
                vector_bytes(d_ii_, v_adv_, S_, boundary_grad_, a_ii_, drift_, b_, p_next_, surface_, err_sum_,
                             residual_sum_);
+    }
+
+protected:
+    void carried_scalars(CarriedState& s) override {
+        s.scalar("iisph.last_dt", last_dt_);
+        s.scalar("iisph.last_remainder", last_remainder_);
+        s.scalar("iisph.converged", converged_);
+        dt_limit_.carried_state(s, "iisph.dt_limit.");
     }
 
 private:

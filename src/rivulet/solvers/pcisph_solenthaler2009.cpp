@@ -99,7 +99,7 @@ double prototype_gradient_sum(const World<D>& w, int& full) {
 template <int D>
 class Pcisph final : public PressureSolver<D> {
 public:
-    explicit Pcisph(World<D>& w) : steady_(w.add_attribute(0.0f)) {}
+    explicit Pcisph(World<D>& w) : steady_(w.add_attribute("pcisph.steady_pressure")) {}
 
     StepResult step(World<D>& w, double dt_cap) override {
         double dt = 0.0;
@@ -251,6 +251,14 @@ private:
                 v_pred_[i] = w.fluid.v[i] + w.fluid.a[i] * dt;
             }
         });
+    }
+
+protected:
+    void carried_scalars(CarriedState& s) override {
+        s.scalar("pcisph.last_dt", last_dt_);
+        s.scalar("pcisph.converged", converged_);
+        s.scalar("pcisph.last_landed", last_landed_);
+        dt_limit_.carried_state(s, "pcisph.dt_limit.");
     }
 
 public:

@@ -32,8 +32,20 @@ public:
     SolverReport report() const { return report_; }
     /// Bytes the solver holds beyond the World (its neighbour lists and scratch arrays).
     virtual size_t memory_bytes() const { return 0; }
+    /// Lists what the solver carries from one step to the next beyond its World attributes: its report and
+    /// the scalars of carried_scalars().
+    void carried_state(CarriedState& s) {
+        s.scalar("report.iterations", report_.iterations);
+        s.scalar("report.divergence_iterations", report_.divergence_iterations);
+        s.scalar("report.density_error", report_.density_error);
+        carried_scalars(s);
+    }
 
 protected:
+    /// Lists the scalars the solver carries between steps (warm-start scales, step-length limits), each named
+    /// once, "solvername.field"; per-particle state is a World attribute instead (World::add_attribute).
+    virtual void carried_scalars(CarriedState&) {}
+
     SolverReport report_;
 };
 
