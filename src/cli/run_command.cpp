@@ -112,9 +112,9 @@ Checkpoint make_checkpoint(const Simulation& sim, const OutputDir& out, const Ru
     return c;
 }
 
-/// Steps through the frames from schedule.next_frame to the end time (frame 0 is the state as given), writing a frame at each output
-/// instant and a checkpoint at the first one at or after each multiple of checkpoint_every; returns the
-/// exit code.
+/// Steps through the output instants from schedule.next_frame to the end time (frame 0: the state as
+/// given), writing a frame at each and a checkpoint at the first at or after each multiple of
+/// checkpoint_every; returns the exit code.
 int simulate(Simulation& sim, OutputDir& out, const RunSetup& run, Schedule schedule) {
     const SimulationDef& def = run.def;
     const bool progress_on = !run.quiet && isatty(fileno(stderr));
@@ -125,7 +125,8 @@ int simulate(Simulation& sim, OutputDir& out, const RunSetup& run, Schedule sche
     try {
         const double interval = def.output.interval;
         const double tolerance = 1e-9 * interval;
-        for (uint64_t& k = schedule.next_frame;; ) {
+        uint64_t& k = schedule.next_frame;
+        for (;;) {
             const double target = std::min(def.start_time + static_cast<double>(k) * interval, def.end_time);
             // One step at a time toward `target`; the steps before it even out so that the frame is at
             // exactly `target` (Simulation::step_toward).
