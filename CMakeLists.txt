@@ -51,6 +51,19 @@ target_include_directories(rivulet_io PUBLIC ${CMAKE_SOURCE_DIR}/src)
 target_link_libraries(rivulet_io PUBLIC rivulet nlohmann_json::nlohmann_json)
 target_compile_definitions(rivulet_io PUBLIC RIVULET_SCENES_DIR="${CMAKE_SOURCE_DIR}/scenes")
 
+# Mesh obstacles (OBJ, STL) are read through Assimp when it is installed (libassimp-dev); a build without it
+# refuses them with a message saying so.
+option(RIVULET_MESH_FILES "Read mesh obstacles (OBJ, STL) through Assimp when it is found" ON)
+if(RIVULET_MESH_FILES)
+  find_package(assimp CONFIG QUIET)
+endif()
+if(RIVULET_MESH_FILES AND assimp_FOUND)
+  target_link_libraries(rivulet_io PRIVATE assimp::assimp)
+  target_compile_definitions(rivulet_io PRIVATE RIVULET_HAVE_ASSIMP=1)
+else()
+  message(STATUS "Mesh obstacles: off (Assimp not found or RIVULET_MESH_FILES=OFF; apt-get install libassimp-dev)")
+endif()
+
 if(EXISTS ${CMAKE_SOURCE_DIR}/src/cli/CMakeLists.txt)
   add_subdirectory(src/cli)
 endif()

@@ -75,6 +75,7 @@ TEST(Params, SettersWriteTheirOwnField) {
             case ParamType::choice: changed = p.choices.back(); break;
             case ParamType::vector: changed = std::vector<double>{0.25, 0.5}; break;
             case ParamType::text: changed = std::string("changed"); break;
+            case ParamType::points: changed = std::vector<double>{0.1, 0.2, 0.3, 0.2, 0.2, 0.4}; break;
         }
         SimulationDef def;
         ASSERT_EQ(set_parameter(def, p.path, changed), "") << p.path;

@@ -13,7 +13,8 @@ std::string range_of(const ParamInfo& p) {
     switch (p.type) {
         case ParamType::real:
         case ParamType::integer:
-        case ParamType::vector: {
+        case ParamType::vector:
+        case ParamType::points: {
             std::string lo = to_string(ParamValue{p.min});
             if (std::isinf(p.max)) return (p.min_exclusive ? "> " : ">= ") + lo;
             return (p.min_exclusive ? "(" : "[") + lo + ", " + to_string(ParamValue{p.max}) + "]";
@@ -33,7 +34,7 @@ template <class T>
 void print_params(const std::vector<ParamDeclOf<T>>& decls, const T& defaults, const std::string& prefix, int dim) {
     for (const auto& p : decls) {
         ParamValue value = p.get(defaults);
-        if (auto* v = std::get_if<std::vector<double>>(&value)) v->resize(static_cast<size_t>(dim));
+        if (auto* v = std::get_if<std::vector<double>>(&value); v && p.type == ParamType::vector) v->resize(static_cast<size_t>(dim));
         const std::string unit = std::string(p.unit).empty() || std::string(p.unit) == "1" ? "" : p.unit;
         std::printf("%-34s %-8s %-16s %-26s %s%s\n", (prefix + p.path).c_str(), unit.c_str(),
                     to_string(value).c_str(), range_of(p).c_str(), p.doc, p.runtime ? " (runtime)" : "");

@@ -9,6 +9,7 @@
 #include <limits>
 #include <type_traits>
 
+#include "boundaries/mesh_obstacle_jacobson2013.h"
 #include "simulation.h"
 
 namespace rivulet {
@@ -82,6 +83,7 @@ std::string expected_text(const ParamInfo& info, int dimension) {
             return "a list of " + std::to_string(dimension) + " numbers (dimension = " + std::to_string(dimension) +
                    "), each in " + range_text(info) + unit_suffix(info);
         case ParamType::text: return "text";
+        case ParamType::points: return "a list of [x, y] points, each coordinate in " + range_text(info) + unit_suffix(info);
     }
     return "?";
 }
@@ -183,6 +185,25 @@ ParamDeclOf<T> vector(const char* path, const char* unit, double min, double max
         const std::vector<double>& x = std::get<std::vector<double>>(v);
         Vec3d& out = access(t);
         for (size_t i = 0; i < 3; ++i) out[i] = i < x.size() ? x[i] : 0.0;
+    };
+    return d;
+}
+
+/// A list of [x, y] points, as one flat list of numbers.
+template <class T, class Access>
+ParamDeclOf<T> points(const char* path, const char* unit, double min, double max, const char* doc, Access access) {
+    ParamDeclOf<T> d;
+    static_cast<ParamInfo&>(d) = info(path, ParamType::points, unit, min, max, false, doc, false);
+    d.get = [access](const T& t) {
+        std::vector<double> flat;
+        for (const auto& q : access(t)) flat.insert(flat.end(), q.begin(), q.end());
+        return ParamValue{flat};
+    };
+    d.set = [access](T& t, const ParamValue& v) {
+        const std::vector<double>& x = std::get<std::vector<double>>(v);
+        auto& out = access(t);
+        out.clear();
+        for (size_t i = 0; i + 1 < x.size(); i += 2) out.push_back({x[i], x[i + 1]});
     };
     return d;
 }
@@ -331,8 +352,10 @@ std::vector<ParamDeclOf<FluidBlockDef>> make_fluid_block_parameters() {
 std::vector<ParamDeclOf<ObstacleDef>> make_obstacle_parameters() {
     using O = ObstacleDef;
     std::vector<ParamDeclOf<O>> p;
-    p.push_back(choice<O>("shape", {"box", "sphere"}, "Obstacle shape: box, or sphere (a circle in 2D).", false,
-                          [](auto& o) -> auto& { return o.shape; }));
+    p.push_back(choice<O>("shape", {"box", "sphere", "mesh", "polygon"},
+                          "Obstacle shape: box, sphere (a circle in 2D), mesh (3D: a closed surface from an OBJ or "
+                          "STL file) or polygon (2D).",
+                          false, [](auto& o) -> auto& { return o.shape; }));
     p.push_back(vector<O>("min", "m", -kMaxCoordinate, kMaxCoordinate, "Box: lower corner.", false,
                           [](auto& o) -> auto& { return o.min; }));
     p.push_back(vector<O>("max", "m", -kMaxCoordinate, kMaxCoordinate, "Box: upper corner.", false,
@@ -341,6 +364,24 @@ std::vector<ParamDeclOf<ObstacleDef>> make_obstacle_parameters() {
                           [](auto& o) -> auto& { return o.center; }));
     p.push_back(real<O>("radius", "m", 0, kMaxCoordinate, false, "Sphere: radius.", false,
                         [](auto& o) -> auto& { return o.radius; }));
+    p.push_back(text<O>("file",
+                        "Mesh: an OBJ or STL file holding one closed surface (every edge on two triangles, all "
+                        "counter-clockwise or all clockwise seen from outside); relative to the scene file.",
+                        [](auto& o) -> auto& { return o.file; }));
+    ParamDeclOf<O> scale = vector<O>("scale", "1", 0, kMaxCoordinate,
+                                     "Mesh: scale factors along the file's x, y, z (file units to m).", false,
+                                     [](auto& o) -> auto& { return o.scale; });
+    scale.min_exclusive = true;
+    p.push_back(scale);
+    p.push_back(vector<O>("rotation", "deg", -360, 360,
+                          "Mesh: rotation about x, then y, then z (right-handed), after scaling.", false,
+                          [](auto& o) -> auto& { return o.rotation; }));
+    p.push_back(vector<O>("translation", "m", -kMaxCoordinate, kMaxCoordinate, "Mesh: translation, after rotating.",
+                          false, [](auto& o) -> auto& { return o.translation; }));
+    p.push_back(points<O>("points", "m", -kMaxCoordinate, kMaxCoordinate,
+                          "Polygon: its corners [[x, y], ...] in order (either orientation), at least 3, edges not "
+                          "crossing.",
+                          [](auto& o) -> auto& { return o.points; }));
     return p;
 }
 
@@ -383,7 +424,8 @@ template <class T>
 void validate_items(const std::vector<ParamDeclOf<T>>& decls, const T& item, const std::string& prefix,
                     int dimension, std::vector<std::string>& problems) {
     for (const auto& d : decls) {
-        const std::string message = validate(d, trimmed(d.get(item), dimension), dimension);
+        const ParamValue value = d.type == ParamType::vector ? trimmed(d.get(item), dimension) : d.get(item);
+        const std::string message = validate(d, value, dimension);
         if (!message.empty()) problems.push_back(prefix + d.path + ": " + message);
     }
 }
@@ -436,7 +478,9 @@ double boundary_particles(const SimulationDef& def) {
     double total = outer - inner;
     const double pi = 3.14159265358979323846;
     for (const ObstacleDef& o : def.obstacles) {
-        if (o.shape == "sphere") {
+        if (o.shape == "mesh" || o.shape == "polygon") {
+            total += layers * surface_measure(o) / (dim == 2 ? s : s * s);
+        } else if (o.shape == "sphere") {
             const double r = o.radius / s;
             total += layers * (dim == 2 ? 2.0 * pi * r : 4.0 * pi * r * r);
         } else {
@@ -464,6 +508,7 @@ const char* param_type_name(ParamType type) {
         case ParamType::choice: return "choice";
         case ParamType::vector: return "vector";
         case ParamType::text: return "text";
+        case ParamType::points: return "points";
     }
     return "?";
 }
@@ -547,6 +592,13 @@ std::string validate(const ParamInfo& info, const ParamValue& value, int dimensi
             return "";
         }
         case ParamType::text: return std::holds_alternative<std::string>(value) ? "" : fail;
+        case ParamType::points: {
+            const std::vector<double>* v = std::get_if<std::vector<double>>(&value);
+            if (!v || v->size() % 2 != 0) return fail;
+            for (double x : *v)
+                if (!in_range(info, x)) return fail;
+            return "";
+        }
     }
     return fail;
 }
@@ -616,6 +668,15 @@ std::vector<std::string> validate_def(const SimulationDef& def) {
             if (!inside(min, max, lo, hi, dim))
                 problems.push_back(name + ": the sphere at " + vec_text(o.center, dim) + " with radius " +
                                    number_text(o.radius) + " m is not inside the domain " + domain_text);
+        } else if (o.shape == "mesh" || o.shape == "polygon") {
+            const std::string where = o.shape == "mesh" && !o.file.empty() ? name + " (" + o.file + ")" : name;
+            const std::string problem = surface_problem(o, dim);
+            Vec3d min{}, max{};
+            if (!problem.empty())
+                problems.push_back(where + ": " + problem);
+            else if (surface_bounds(o, min, max) && !inside(min, max, lo, hi, dim))
+                problems.push_back(where + ": the " + o.shape + " (bounds " + vec_text(min, dim) + " to " +
+                                   vec_text(max, dim) + ") is not inside the domain " + domain_text);
         } else if (o.shape == "box") {
             if (!below(o.min, o.max, dim))
                 problems.push_back(name + ": min must be below max in every component, got min " +

@@ -24,12 +24,13 @@ enum class ParamType {
     choice,   ///< One of a fixed list of names.
     vector,   ///< A list of `dimension` numbers (2 or 3 in a scene, always stored as 3).
     text,     ///< Free text.
+    points,   ///< A list of [x, y] points, held as one flat list of numbers (x0, y0, x1, y1, ...).
 };
 
 /// Name of a ParamType as written in messages ("number", "integer", ...).
 const char* param_type_name(ParamType type);
 
-/// A parameter value: a number (real or integer), a boolean, a name/text, or a vector.
+/// A parameter value: a number (real or integer), a boolean, a name/text, or a vector (points: flat).
 using ParamValue = std::variant<double, bool, std::string, std::vector<double>>;
 
 /// Human-readable form of a value, as written in messages and JSON-like ("0.05", "true", "\"tait\"", "[0, 1]").

@@ -4,6 +4,7 @@
 #pragma once
 #include <array>
 #include <cstddef>
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -28,13 +29,25 @@ struct FluidBlockDef {
     double spacing_scale = 1.0;
 };
 
+/// A closed triangle mesh in its file's coordinates (m once scaled).
+struct MeshDef {
+    std::vector<Vec3d> vertices;                      ///< Vertex positions.
+    std::vector<std::array<uint32_t, 3>> triangles;   ///< Vertex indices; counter-clockwise seen from outside.
+};
+
 /// A static solid obstacle, sampled with boundary particles.
 struct ObstacleDef {
-    std::string shape = "box";       ///< "box" or "sphere" (a circle in 2D).
+    std::string shape = "box";       ///< "box", "sphere" (a circle in 2D), "mesh" (3D) or "polygon" (2D).
     Vec3d min{0.0, 0.0, 0.0};        ///< Box: lower corner (m).
     Vec3d max{0.0, 0.0, 0.0};        ///< Box: upper corner (m).
     Vec3d center{0.0, 0.0, 0.0};     ///< Sphere: centre (m).
     double radius = 0.0;             ///< Sphere: radius (m).
+    std::string file;                ///< Mesh: the OBJ or STL file it was read from (the scene loader reads it).
+    Vec3d scale{1.0, 1.0, 1.0};      ///< Mesh: scale factors along the file's axes (1).
+    Vec3d rotation{0.0, 0.0, 0.0};   ///< Mesh: rotation about x, then y, then z, after scaling (degrees).
+    Vec3d translation{0.0, 0.0, 0.0};///< Mesh: translation, after rotating (m).
+    MeshDef mesh;                    ///< Mesh: the triangles, before scale, rotation and translation.
+    std::vector<std::array<double, 2>> points;  ///< Polygon: the corners in order, either orientation (m).
 };
 
 /// A measuring point sampled at every output interval into probes.csv (the core's Simulation::probe_values()).

@@ -27,6 +27,7 @@ void World<D>::build_particles() {
     const Vec<D> lower = to_vec<D>(def.domain.min), upper = to_vec<D>(def.domain.max);
 
     // Fluid: each block on its own lattice, minus what falls within half a spacing of an obstacle.
+    const std::vector<ObstacleShape<D>> shapes = obstacle_shapes<D>(def.obstacles);
     for (const FluidBlockDef& block : def.fluid_blocks) {
         const float s = dx * static_cast<float>(block.spacing_scale);
         int n[3] = {1, 1, 1};
@@ -41,8 +42,8 @@ void World<D>::build_particles() {
                     for (int a = 0; a < D; ++a)
                         x[a] = static_cast<float>(block.min[a]) + (static_cast<float>(idx[a]) + 0.5f) * s;
                     bool blocked = false;
-                    for (const ObstacleDef& o : def.obstacles)
-                        if (obstacle_signed_distance<D>(o, x) < 0.5f * dx * 0.999f) blocked = true;
+                    for (const ObstacleShape<D>& o : shapes)
+                        if (o.signed_distance(x) < 0.5f * dx * 0.999f) blocked = true;
                     if (blocked) continue;
                     fluid.x.push_back(x);
                     fluid.v.push_back(vel);

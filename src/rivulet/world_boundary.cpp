@@ -24,9 +24,8 @@ void World<D>::sample_boundary(std::vector<Vec<D>>& kept_out, std::vector<Vec<D>
         for (int a = 0; a < D; ++a) outside = std::max(outside, std::max(lower[a] - x[a], x[a] - upper[a]));
         (outside < kept ? kept_out : solid).push_back(x);
     }
-    for (const ObstacleDef& o : def.obstacles)
-        for (const Vec<D>& x : sample_obstacle<D>(o, dx, 2 * layers))
-            (obstacle_signed_distance<D>(o, x) > -kept ? kept_out : solid).push_back(x);
+    for (const ObstacleShape<D>& o : obstacle_shapes<D>(def.obstacles))
+        for (const Vec<D>& x : o.sample(dx, 2 * layers)) (o.signed_distance(x) > -kept ? kept_out : solid).push_back(x);
 }
 
 // The virtual rest-lattice fluid in a band of one support radius along walls and obstacles, plus the
@@ -44,6 +43,7 @@ void World<D>::build_virtual_band(std::vector<Vec<D>>& virtual_fluid, std::vecto
     int cells[3] = {1, 1, 1};
     for (int a = 0; a < D; ++a) cells[a] = std::max(1, static_cast<int>(std::lround((upper[a] - lower[a]) / dx)));
     std::vector<Vec<D>> band;
+    const std::vector<ObstacleShape<D>> shapes = obstacle_shapes<D>(def.obstacles);
     for (int k = 0; k < (D == 3 ? cells[2] : 1); ++k)
         for (int jj = 0; jj < cells[1]; ++jj)
             for (int i = 0; i < cells[0]; ++i) {
@@ -56,8 +56,8 @@ void World<D>::build_virtual_band(std::vector<Vec<D>>& virtual_fluid, std::vecto
                     wall = std::min(wall, std::min(x[a] - lower[a], upper[a] - x[a]));
                 }
                 bool near = wall < H, blocked = false;
-                for (const ObstacleDef& o : def.obstacles) {
-                    const float d = obstacle_signed_distance<D>(o, x);
+                for (const ObstacleShape<D>& o : shapes) {
+                    const float d = o.signed_distance(x);
                     if (d < 0.5f * dx * 0.999f) blocked = true;
                     if (d < H) near = true;
                 }

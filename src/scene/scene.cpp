@@ -14,6 +14,9 @@
 
 #include <nlohmann/json.hpp>
 
+#include "boundaries/mesh_obstacle_jacobson2013.h"
+#include "scene/mesh_file.h"
+
 #ifndef RIVULET_SCENES_DIR
 #define RIVULET_SCENES_DIR "scenes"
 #endif
@@ -38,6 +41,12 @@ std::string join(const std::vector<std::string>& parts, const std::string& separ
     std::string out;
     for (size_t i = 0; i < parts.size(); ++i) out += (i ? separator : "") + parts[i];
     return out;
+}
+
+/// "a", "a and b", "a, b and c".
+std::string and_list(const std::vector<std::string>& items) {
+    if (items.size() < 2) return join(items, "");
+    return join(std::vector<std::string>(items.begin(), items.end() - 1), ", ") + " and " + items.back();
 }
 
 std::string last_segment(const std::string& path) {
@@ -67,6 +76,15 @@ public:
     explicit Source(std::string name) : name_(std::move(name)) {}
 
     const std::string& name() const { return name_; }
+
+    /// The path of a file the scene names: relative paths are relative to the scene file's directory.
+    std::string resolve(const std::string& file) const {
+        const fs::path p(file);
+        if (p.is_absolute()) return p.lexically_normal().string();
+        std::error_code ec;
+        const fs::path absolute = fs::absolute(fs::path(name_).parent_path() / p, ec);
+        return (ec ? fs::path(name_).parent_path() / p : absolute).lexically_normal().string();
+    }
 
     /// Remembers that the override `text` set `path` ("fluid_blocks.0.max").
     void add_override(const std::string& path, const std::string& text) { overrides_[path] = text; }
@@ -131,6 +149,23 @@ ParamValue read_value(const Json& json, const ParamInfo& info, int dimension, co
                       const std::string& path) {
     ParamValue value;
     bool convertible = true;
+    if (info.type == ParamType::points) {
+        // [[x, y], ...] as one flat list.
+        std::vector<double> flat;
+        convertible = json.is_array();
+        for (size_t i = 0; convertible && i < json.size(); ++i) {
+            const Json& q = json[i];
+            convertible = q.is_array() && q.size() == 2 && q[0].is_number() && q[1].is_number();
+            if (convertible) flat.insert(flat.end(), {q[0].get<double>(), q[1].get<double>()});
+        }
+        if (convertible) {
+            value = flat;
+            const std::string message = validate(info, value, dimension);
+            if (!message.empty()) source.fail(path, message.substr(0, message.find(", got ")) + ", got " + json_text(json));
+            return value;
+        }
+        source.fail(path, "expected a list of [x, y] points, got " + json_text(json));
+    }
     if (json.is_number()) {
         value = json.get<double>();
     } else if (json.is_boolean()) {
@@ -256,20 +291,45 @@ void read_fluid_blocks(const Json& json, SimulationDef& def, const Source& sourc
     }
 }
 
+/// The keys each obstacle shape takes: required, then optional.
+std::pair<std::vector<std::string>, std::vector<std::string>> obstacle_keys(const std::string& shape) {
+    if (shape == "sphere") return {{"center", "radius"}, {}};
+    if (shape == "mesh") return {{"file"}, {"scale", "rotation", "translation"}};
+    if (shape == "polygon") return {{"points"}, {}};
+    return {{"min", "max"}, {}};
+}
+
 void read_obstacles(const Json& json, SimulationDef& def, const Source& source) {
     if (!json.is_array()) source.fail("obstacles", "expected a list of obstacles, got " + json_text(json));
     for (size_t i = 0; i < json.size(); ++i) {
         const std::string prefix = "obstacles." + std::to_string(i);
         ObstacleDef obstacle;
+        // The shape first: it fixes the keys, and a mesh or polygon only exists in one dimension.
+        if (json[i].is_object() && json[i].contains("shape")) {
+            const auto shape = std::find_if(obstacle_parameters().begin(), obstacle_parameters().end(),
+                                            [](const auto& d) { return std::string(d.path) == "shape"; });
+            shape->set(obstacle, read_value(json[i]["shape"], *shape, def.dimension, source, prefix + ".shape"));
+            if ((obstacle.shape == "mesh" && def.dimension != 3) || (obstacle.shape == "polygon" && def.dimension != 2))
+                source.fail(prefix + ".shape", surface_problem(obstacle, def.dimension));
+        }
         const auto seen = read_item(json[i], obstacle_parameters(), obstacle, def.dimension, prefix, source);
-        const bool sphere = obstacle.shape == "sphere";
-        const std::vector<std::string> keys = sphere ? std::vector<std::string>{"center", "radius"}
-                                                     : std::vector<std::string>{"min", "max"};
-        require(seen, keys, prefix, sphere ? "a sphere" : "a box", source);
+        const auto [required, optional] = obstacle_keys(obstacle.shape);
+        const std::string what = obstacle.shape == "box" ? "a box" : "a " + obstacle.shape;
+        require(seen, required, prefix, what, source);
+        std::vector<std::string> keys = required;
+        keys.insert(keys.end(), optional.begin(), optional.end());
         for (const std::string& k : seen)
             if (k != "shape" && std::find(keys.begin(), keys.end(), k) == keys.end())
-                source.fail(prefix + "." + k, std::string("a ") + (sphere ? "sphere" : "box") + " takes " +
-                                                  join(keys, " and ") + ", not " + k);
+                source.fail(prefix + "." + k, what + " takes " + and_list(keys) + ", not " + k);
+        if (obstacle.shape == "mesh") {
+            const std::string given = obstacle.file;
+            obstacle.file = source.resolve(given);
+            try {
+                obstacle.mesh = read_mesh_file(obstacle.file);
+            } catch (const MeshFileError& e) {
+                source.fail(prefix + ".file", "mesh file \"" + given + "\" (" + obstacle.file + "): " + e.what());
+            }
+        }
         def.obstacles.push_back(obstacle);
     }
 }
@@ -379,6 +439,11 @@ Json value_json(const ParamInfo& p, const ParamValue& value, int dimension) {
     if (const bool* b = std::get_if<bool>(&value)) return Json(*b);
     if (const std::string* s = std::get_if<std::string>(&value)) return Json(*s);
     std::vector<double> v = std::get<std::vector<double>>(value);
+    if (p.type == ParamType::points) {
+        Json points = Json::array();
+        for (size_t i = 0; i + 1 < v.size(); i += 2) points.push_back({v[i], v[i + 1]});
+        return points;
+    }
     v.resize(static_cast<size_t>(dimension == 3 ? 3 : 2));
     return Json(v);
 }
@@ -465,9 +530,10 @@ std::string scene_to_json(const SimulationDef& def) {
             root["fluid_blocks"] = blocks;
             Json obstacles = Json::array();
             for (const ObstacleDef& o : def.obstacles) {
-                const std::vector<std::string> keys = o.shape == "sphere"
-                                                          ? std::vector<std::string>{"shape", "center", "radius"}
-                                                          : std::vector<std::string>{"shape", "min", "max"};
+                const auto [required, optional] = obstacle_keys(o.shape);
+                std::vector<std::string> keys = {"shape"};
+                keys.insert(keys.end(), required.begin(), required.end());
+                keys.insert(keys.end(), optional.begin(), optional.end());
                 obstacles.push_back(item_json(obstacle_parameters(), o, dim, keys));
             }
             root["obstacles"] = obstacles;

@@ -61,7 +61,14 @@ std::vector<Vec<D>> sample_box_walls(const Vec<D>& lower, const Vec<D>& upper, f
 }
 
 template <int D>
-float obstacle_signed_distance(const ObstacleDef& obstacle, const Vec<D>& x) {
+ObstacleShape<D>::ObstacleShape(const ObstacleDef& obstacle) : def_(&obstacle) {
+    if (obstacle.shape == "mesh" || obstacle.shape == "polygon") surface_ = make_surface_obstacle<D>(obstacle);
+}
+
+template <int D>
+float ObstacleShape<D>::signed_distance(const Vec<D>& x) const {
+    const ObstacleDef& obstacle = *def_;
+    if (obstacle.shape == "mesh" || obstacle.shape == "polygon") return surface_signed_distance<D>(surface_, x);
     if (obstacle.shape == "sphere") {
         return length(x - to_vec<D>(obstacle.center)) - static_cast<float>(obstacle.radius);
     }
@@ -77,7 +84,9 @@ float obstacle_signed_distance(const ObstacleDef& obstacle, const Vec<D>& x) {
 }
 
 template <int D>
-std::vector<Vec<D>> sample_obstacle(const ObstacleDef& obstacle, float spacing, int layers) {
+std::vector<Vec<D>> ObstacleShape<D>::sample(float spacing, int layers) const {
+    const ObstacleDef& obstacle = *def_;
+    if (obstacle.shape == "mesh" || obstacle.shape == "polygon") return sample_surface_obstacle<D>(surface_, spacing, layers);
     std::vector<Vec<D>> out;
     const float thickness = static_cast<float>(layers) * spacing;
     if (obstacle.shape == "sphere") {
@@ -125,16 +134,24 @@ std::vector<Vec<D>> sample_obstacle(const ObstacleDef& obstacle, float spacing, 
                 const int idx[3] = {i, j, k};
                 for (int a = 0; a < D; ++a)
                     x[a] = static_cast<float>(obstacle.min[a]) + (static_cast<float>(idx[a]) + 0.5f) * s[a];
-                if (obstacle_signed_distance<D>(obstacle, x) > -thickness) out.push_back(x);
+                if (signed_distance(x) > -thickness) out.push_back(x);
             }
     return out;
 }
 
+template <int D>
+std::vector<ObstacleShape<D>> obstacle_shapes(const std::vector<ObstacleDef>& obstacles) {
+    std::vector<ObstacleShape<D>> shapes;
+    shapes.reserve(obstacles.size());
+    for (const ObstacleDef& o : obstacles) shapes.emplace_back(o);
+    return shapes;
+}
+
 template std::vector<Vec<2>> sample_box_walls<2>(const Vec<2>&, const Vec<2>&, float, int);
 template std::vector<Vec<3>> sample_box_walls<3>(const Vec<3>&, const Vec<3>&, float, int);
-template std::vector<Vec<2>> sample_obstacle<2>(const ObstacleDef&, float, int);
-template std::vector<Vec<3>> sample_obstacle<3>(const ObstacleDef&, float, int);
-template float obstacle_signed_distance<2>(const ObstacleDef&, const Vec<2>&);
-template float obstacle_signed_distance<3>(const ObstacleDef&, const Vec<3>&);
+template class ObstacleShape<2>;
+template class ObstacleShape<3>;
+template std::vector<ObstacleShape<2>> obstacle_shapes<2>(const std::vector<ObstacleDef>&);
+template std::vector<ObstacleShape<3>> obstacle_shapes<3>(const std::vector<ObstacleDef>&);
 
 }  // namespace rivulet

@@ -6,10 +6,11 @@
 //
 // Sampling is the library's job: the closed domain box gets `layers` layers of particles outside each
 // wall (enough to fill the kernel support), obstacles get a shell of the same thickness inside their
-// surface. The fluid stays outside obstacles by half a spacing, as it stays off the walls.
+// surface (meshes and polygons: mesh_obstacle_jacobson2013.h). The fluid stays outside obstacles by half a spacing, as it stays off the walls.
 #pragma once
 #include <vector>
 
+#include "boundaries/mesh_obstacle_jacobson2013.h"
 #include "math/vec.h"
 #include "simulation_def.h"
 
@@ -20,12 +21,26 @@ namespace rivulet {
 template <int D>
 std::vector<Vec<D>> sample_box_walls(const Vec<D>& lower, const Vec<D>& upper, float spacing, int layers);
 
-/// Particles in a shell `layers` spacings thick just inside an obstacle's surface.
+/// An obstacle ready for repeated queries (a mesh or polygon is transformed and oriented once).
 template <int D>
-std::vector<Vec<D>> sample_obstacle(const ObstacleDef& obstacle, float spacing, int layers);
+class ObstacleShape {
+public:
+    /// Prepares `obstacle`, which must be valid (validate_def); it must outlive the shape.
+    explicit ObstacleShape(const ObstacleDef& obstacle);
 
-/// Signed distance from x to the obstacle's surface (negative inside), in metres.
+    /// Signed distance from x to the obstacle's surface (negative inside), in metres.
+    float signed_distance(const Vec<D>& x) const;
+
+    /// Particles in a shell `layers` spacings thick just inside the obstacle's surface.
+    std::vector<Vec<D>> sample(float spacing, int layers) const;
+
+private:
+    const ObstacleDef* def_;
+    SurfaceObstacle<D> surface_;  // mesh and polygon only
+};
+
+/// The prepared shapes of every obstacle of a definition.
 template <int D>
-float obstacle_signed_distance(const ObstacleDef& obstacle, const Vec<D>& x);
+std::vector<ObstacleShape<D>> obstacle_shapes(const std::vector<ObstacleDef>& obstacles);
 
 }  // namespace rivulet
