@@ -674,9 +674,15 @@ std::vector<std::string> validate_def(const SimulationDef& def) {
             Vec3d min{}, max{};
             if (!problem.empty())
                 problems.push_back(where + ": " + problem);
-            else if (surface_bounds(o, min, max) && !inside(min, max, lo, hi, dim))
+            else if (surface_bounds(o, min, max) && !inside(min, max, lo, hi, dim)) {
+                for (double* x : {&min[0], &min[1], &min[2], &max[0], &max[1], &max[2]}) {
+                    char buf[32];  // 9 significant digits: transformed corners carry round-off
+                    std::snprintf(buf, sizeof buf, "%.9g", *x);
+                    *x = std::strtod(buf, nullptr);
+                }
                 problems.push_back(where + ": the " + o.shape + " (bounds " + vec_text(min, dim) + " to " +
                                    vec_text(max, dim) + ") is not inside the domain " + domain_text);
+            }
         } else if (o.shape == "box") {
             if (!below(o.min, o.max, dim))
                 problems.push_back(name + ": min must be below max in every component, got min " +

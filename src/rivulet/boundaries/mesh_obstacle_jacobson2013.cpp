@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
+#include <cstdlib>
 #include <limits>
 #include <map>
 #include <unordered_map>
@@ -40,9 +42,15 @@ Vec<D> from3(const Vec3d& v) {
     return r;
 }
 
-/// "[x, y, z]" (or "[x, y]") as in the other messages.
+/// "[x, y, z]" (or "[x, y]") to 9 significant digits: transformed corners carry round-off.
 std::string point_text(const Vec3d& p, int dimension) {
-    return to_string(ParamValue{std::vector<double>(p.begin(), p.begin() + dimension)});
+    std::vector<double> rounded;
+    for (int a = 0; a < dimension; ++a) {
+        char buf[32];
+        std::snprintf(buf, sizeof buf, "%.9g", p[a]);
+        rounded.push_back(std::strtod(buf, nullptr));
+    }
+    return to_string(ParamValue{rounded});
 }
 
 std::vector<Vec3d> polygon_points(const ObstacleDef& o) {
@@ -87,13 +95,19 @@ std::string polygon_problem(const ObstacleDef& o) {
             hi[a] = std::max(hi[a], q[a]);
         }
     const double size = std::max(norm3(hi - lo), 1e-300);
+    size_t far = 0;
+    for (size_t i = 1; i < n; ++i)
+        if (norm3(p[i] - p[0]) > norm3(p[far] - p[0])) far = i;
+    bool collinear = true;
+    for (size_t i = 0; i < n && collinear; ++i)
+        collinear = std::fabs(cross2(p[far] - p[0], p[i] - p[0])) <= 1e-12 * size * size;
     for (size_t i = 0; i < n; ++i) {
         const size_t j = (i + 1) % n;
         if (norm3(p[j] - p[i]) <= 1e-9 * size)
             return "points " + std::to_string(i) + " and " + std::to_string(j) + " are the same point " +
                    point_text(p[i], 2) + " (a zero-length edge)";
     }
-    if (std::fabs(polygon_area(p)) <= 1e-12 * size * size) return "the points enclose no area (they lie on one line)";
+    if (collinear) return "the points enclose no area (they lie on one line)";
     const double eps = 1e-12 * size * size;
     auto edge_text = [&](size_t i) {
         return std::to_string(i) + " (" + point_text(p[i], 2) + " to " + point_text(p[(i + 1) % n], 2) + ")";
@@ -112,6 +126,7 @@ std::string polygon_problem(const ObstacleDef& o) {
             }
             if (bad) return "edges " + edge_text(i) + " and " + edge_text(j) + " cross: the polygon intersects itself";
         }
+    if (std::fabs(polygon_area(p)) <= 1e-12 * size * size) return "the points enclose no area (they lie on one line)";
     return "";
 }
 
@@ -259,7 +274,9 @@ private:
     std::unordered_map<uint64_t, std::vector<uint32_t>> cells_;  // a key may hold several cells; only looked up
 };
 
-/// Points of the lattice of step h in face f's plane that lie on the face (edges included), in a fixed order.
+/// Points (i + 1/2) h, (j + 1/2) h of the lattice in the face's plane that lie on the face (edges included), in
+/// a fixed order. On a face in a lattice plane of the fluid (at whole spacings from the origin) the points
+/// continue the fluid's lattice.
 std::vector<Vec3d> face_lattice(const Vec3d* corner, int D, const Vec3d& n, double h) {
     std::vector<Vec3d> out;
     const double offset = dot3(n, corner[0]);
@@ -267,8 +284,8 @@ std::vector<Vec3d> face_lattice(const Vec3d* corner, int D, const Vec3d& n, doub
         const Vec3d u{-n[1], n[0], 0.0};  // along the edge
         double s0 = dot3(u, corner[0]), s1 = dot3(u, corner[1]);
         if (s0 > s1) std::swap(s0, s1);
-        for (long long i = static_cast<long long>(std::ceil(s0 / h - 1e-9)); i * h <= s1 + 1e-9 * h; ++i)
-            out.push_back(n * offset + u * (static_cast<double>(i) * h));
+        for (long long i = static_cast<long long>(std::ceil(s0 / h - 0.5 - 1e-9)); (i + 0.5) * h <= s1 + 1e-9 * h; ++i)
+            out.push_back(n * offset + u * ((static_cast<double>(i) + 0.5) * h));
         return out;
     }
     // One frame per plane direction: u from the axis least aligned with n, so coplanar faces share the lattice.
@@ -287,13 +304,13 @@ std::vector<Vec3d> face_lattice(const Vec3d* corner, int D, const Vec3d& n, doub
     }
     const double area = (s[1] - s[0]) * (t[2] - t[0]) - (s[2] - s[0]) * (t[1] - t[0]);
     const double tolerance = 1e-9 * std::fabs(area);
-    const long long i0 = static_cast<long long>(std::ceil(std::min({s[0], s[1], s[2]}) / h - 1e-9));
-    const long long i1 = static_cast<long long>(std::floor(std::max({s[0], s[1], s[2]}) / h + 1e-9));
-    const long long j0 = static_cast<long long>(std::ceil(std::min({t[0], t[1], t[2]}) / h - 1e-9));
-    const long long j1 = static_cast<long long>(std::floor(std::max({t[0], t[1], t[2]}) / h + 1e-9));
+    const long long i0 = static_cast<long long>(std::ceil(std::min({s[0], s[1], s[2]}) / h - 0.5 - 1e-9));
+    const long long i1 = static_cast<long long>(std::floor(std::max({s[0], s[1], s[2]}) / h - 0.5 + 1e-9));
+    const long long j0 = static_cast<long long>(std::ceil(std::min({t[0], t[1], t[2]}) / h - 0.5 - 1e-9));
+    const long long j1 = static_cast<long long>(std::floor(std::max({t[0], t[1], t[2]}) / h - 0.5 + 1e-9));
     for (long long i = i0; i <= i1; ++i)
         for (long long j = j0; j <= j1; ++j) {
-            const double ps = static_cast<double>(i) * h, pt = static_cast<double>(j) * h;
+            const double ps = (static_cast<double>(i) + 0.5) * h, pt = (static_cast<double>(j) + 0.5) * h;
             bool inside = true;
             for (int k = 0; k < 3 && inside; ++k) {
                 const int l = (k + 1) % 3;
@@ -441,7 +458,7 @@ std::vector<Vec<D>> sample_surface_obstacle(const SurfaceObstacle<D>& s, float s
             Vec3d corner[3];
             for (int c = 0; c < D; ++c) corner[c] = to3<D>(s.corners[f * D + c]);
             const Vec3d n = to3<D>(s.normals[f]);
-            for (const Vec3d& p : face_lattice(corner, D, n, 0.5 * dx)) {
+            for (const Vec3d& p : face_lattice(corner, D, n, dx)) {
                 const Vec<D> x = from3<D>(p - n * static_cast<double>(depth));
                 if (!set.is_free(x)) continue;
                 // Kept only at its depth: near a convex edge the moved face passes under its neighbour.

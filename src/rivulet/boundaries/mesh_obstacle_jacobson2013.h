@@ -6,10 +6,10 @@
 // point on a triangle as in Ericson 2004, Real-Time Collision Detection, 5.1.5).
 //
 // Sampling: each layer k = 0, 1, ... at depth (k + 1/2) spacing is the surface moved inwards along the face
-// normals, each face covered by a lattice of half the spacing in its plane (one lattice per plane, so
-// coplanar faces share it); a candidate is kept where it really lies at that depth (not past another face)
-// and no kept particle is within 0.95 spacing (greedy Poisson-disk selection, Cook 1986), which leaves
-// the particles about one spacing apart. A lattice filling the solid at the spacing then fills what the
+// normals, each face covered by a square lattice of the spacing in its plane (one lattice per plane, so
+// coplanar faces share it, at half-spacing offsets as the fluid's); a candidate is kept where it really lies
+// at that depth (not past another face) and no kept particle is within 0.95 spacing (greedy Poisson-disk
+// selection, Cook 1986), which removes the doubles where faces meet. A lattice filling the solid at the spacing then fills what the
 // moved faces do not reach (behind concave edges). Every step runs in a fixed order: the same particles
 // every run.
 #pragma once
