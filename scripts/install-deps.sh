@@ -4,6 +4,7 @@
 set -euo pipefail
 packages=(cmake g++ make nlohmann-json3-dev libcli11-dev libfmt-dev libgtest-dev libgmock-dev libbenchmark-dev
           python3-vtk9 python3-matplotlib python3-numpy emscripten chromium valgrind)
+packages+=(libassimp-dev)  # mesh obstacles (OBJ, STL)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
