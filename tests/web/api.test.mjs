@@ -63,6 +63,16 @@ describe('WebSimulation', () => {
     sim.delete();
   });
 
+  it('builds polygon obstacles and refuses mesh obstacles, which need Assimp', () => {
+    const sim = new M.WebSimulation();
+    assert.equal(sim.load(scene('ramp_2d'), 'ramp_2d.json', 'particle_spacing=0.01'), '');
+    assert.ok(sim.count() > 0);
+    const mesh = sim.load(scene('ramp_3d'), 'ramp_3d.json', '');
+    assert.match(mesh, /obstacles\.0\.file: mesh file "meshes\/wedge\.obj".*this build has no mesh support/);
+    assert.equal(sim.dimension(), 2);  // the polygon scene is kept
+    sim.delete();
+  });
+
   it('returns the loader messages for bad input and keeps the previous simulation', () => {
     const sim = new M.WebSimulation();
     assert.equal(sim.load(scene('dam_break_2d'), 'dam_break_2d.json', 'particle_spacing=0.01'), '');

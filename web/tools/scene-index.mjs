@@ -1,5 +1,6 @@
 // Writes the index of shipped scenes (build/web/scenes/index.json) to stdout:
-// [{"name", "description", "dimension"}] sorted by name, read from each scene's own JSON.
+// [{"name", "description", "dimension"}] sorted by name, read from each scene's own JSON. Scenes with a mesh
+// obstacle are left out: the WebAssembly build reads no mesh files (docs/obstacles.md).
 import { readdirSync, readFileSync } from 'node:fs';
 import { join } from 'node:path';
 
@@ -18,6 +19,7 @@ for (const file of readdirSync(dir).sort()) {
     console.error(`scene-index: ${file}: ${e.message}`);
     process.exit(1);
   }
+  if ((scene.obstacles ?? []).some((o) => o.shape === 'mesh')) continue;
   scenes.push({ name: file.replace(/\.json$/, ''), description: scene.description ?? '', dimension: scene.dimension ?? 2 });
 }
 process.stdout.write(JSON.stringify(scenes, null, 1) + '\n');

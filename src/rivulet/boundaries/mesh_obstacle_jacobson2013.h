@@ -9,9 +9,9 @@
 // normals, each face covered by a square lattice of the spacing in its plane (one lattice per plane, so
 // coplanar faces share it, at half-spacing offsets as the fluid's); a candidate is kept where it really lies
 // at that depth (not past another face) and no kept particle is within 0.95 spacing (greedy Poisson-disk
-// selection, Cook 1986), which removes the doubles where faces meet. A lattice filling the solid at the spacing then fills what the
-// moved faces do not reach (behind concave edges). Every step runs in a fixed order: the same particles
-// every run.
+// selection, Cook 1986), which removes the doubles where faces meet. A lattice filling the solid at the
+// spacing then fills what the moved faces do not reach (behind concave edges). Every step runs in a fixed
+// order: the same particles every run.
 #pragma once
 #include <string>
 #include <vector>
