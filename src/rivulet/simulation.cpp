@@ -8,6 +8,7 @@
 #include "probes.h"
 #include "solvers/pressure_solver.h"
 #include "world.h"
+#include "world_internal.h"
 
 namespace rivulet {
 
@@ -33,6 +34,7 @@ public:
     virtual const float* pressures() const = 0;
     virtual const uint32_t* ids() const = 0;
     virtual const float* boundary_positions() const = 0;
+    virtual BoundaryModel boundary_model() const = 0;
     virtual void compute_field(Field f, float* out) const = 0;
     virtual Stats stats() const = 0;
     virtual SolverReport report() const = 0;
@@ -101,6 +103,17 @@ public:
     const float* pressures() const override { return world_.fluid.p.data(); }
     const uint32_t* ids() const override { return world_.fluid.id.data(); }
     const float* boundary_positions() const override { return reinterpret_cast<const float*>(world_.boundary.x.data()); }
+    BoundaryModel boundary_model() const override {
+        const auto& b = world_.boundary;
+        auto ptr = [&](const std::vector<float>& a) { return a.size() == b.size() ? a.data() : nullptr; };
+        BoundaryModel m;
+        m.volume = ptr(b.volume);
+        m.rest_fluid_part = ptr(b.rest_fluid_part);
+        m.gain = ptr(b.gain);
+        m.hydrostatic_offset = ptr(b.hydrostatic_offset);
+        m.position_slack = boundary_layers(world_.def.fluid.kernel.support_ratio) * static_cast<double>(world_.c.spacing);
+        return m;
+    }
     void compute_field(Field f, float* out) const override { world_.compute_field(f, out); }
     Stats stats() const override { return world_.stats(); }
     SolverReport report() const override { return solver_->report(); }
@@ -190,6 +203,7 @@ const float* Simulation::densities() const { return impl_->densities(); }
 const float* Simulation::pressures() const { return impl_->pressures(); }
 const uint32_t* Simulation::ids() const { return impl_->ids(); }
 const float* Simulation::boundary_positions() const { return impl_->boundary_positions(); }
+BoundaryModel Simulation::boundary_model() const { return impl_->boundary_model(); }
 void Simulation::compute_field(Field field, float* out) const { impl_->compute_field(field, out); }
 Stats Simulation::stats() const { return impl_->stats(); }
 SolverReport Simulation::solver_report() const { return impl_->report(); }

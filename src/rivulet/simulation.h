@@ -97,6 +97,16 @@ struct UserForceArgs {
 /// The user-force hook: adds accelerations (the browser's mouse push and pull uses it).
 using UserForce = std::function<void(const UserForceArgs&)>;
 
+/// The boundary model's per-particle arrays, boundary_count() floats each in boundary_positions() order, for
+/// a stepper outside the core (the browser's WebGPU backend). Null where the solver does not use them.
+struct BoundaryModel {
+    const float* volume = nullptr;              ///< Akinci et al. (2012) volume V_b (m^D).
+    const float* rest_fluid_part = nullptr;     ///< m sum W_bv over the virtual rest fluid (kg/m^D); walls' own density only.
+    const float* gain = nullptr;                ///< s_b of rho_b = rho0 + s_b (sum m W_bj - rest part) + offset.
+    const float* hydrostatic_offset = nullptr;  ///< Density offset of the wall at rest (kg/m^D).
+    double position_slack = 0.0;                ///< A step fails once a fluid particle is this far outside the domain (m).
+};
+
 /// A radial push (strength > 0) or pull (strength < 0) around a point, for interactive tools.
 struct PointerForce {
     double center[3] = {0, 0, 0};   ///< Centre (m).
@@ -158,6 +168,7 @@ public:
     const float* pressures() const;        ///< Fluid pressures (Pa) from the last step.
     const uint32_t* ids() const;           ///< Stable particle ids, 0..fluid_count()-1.
     const float* boundary_positions() const;  ///< boundary_count() * dimension() floats (m).
+    BoundaryModel boundary_model() const;     ///< The walls' volumes and density model (see BoundaryModel).
 
     /// Computes a per-particle field into out (fluid_count() floats).
     void compute_field(Field field, float* out) const;

@@ -24,6 +24,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "kernels/kernel.h"
 #include "params.h"
 #include "scene/scene.h"
 #include "simulation.h"
@@ -279,6 +280,59 @@ public:
     size_t header_ptr() const { return reinterpret_cast<size_t>(header_.data()); }
     int header_size() const { return kHeaderSize; }
 
+    /// Everything a stepper outside the core (the WebGPU backend, web/js/gpu/) needs, as JSON: sizes, the
+    /// particle mass, kernel, equation of state, viscosity and solver constants of the definition in force,
+    /// gravity, the domain and the position slack of the escape test; the per-particle arrays come through
+    /// positionsPtr()... and boundaryModelPtr(k).
+    std::string gpu_setup_json() const {
+        if (!sim_) return "{}";
+        const SimulationDef& d = sim_->def();
+        const double H = sim_->support_radius();
+        const BoundaryModel b = sim_->boundary_model();
+        const int dim = sim_->dimension();
+        auto vec = [&](const std::array<double, 3>& v) { return std::vector<double>(v.begin(), v.begin() + dim); };
+        // The kernel's normalisation sigma = W(0) for both kernels (kernels/kernel.h).
+        const KernelType type = d.fluid.kernel.name == "wendland_c2" ? KernelType::wendland_c2 : KernelType::cubic_spline;
+        const double sigma = dim == 2 ? Kernel<2>(type, static_cast<float>(H)).self_value()
+                                      : Kernel<3>(type, static_cast<float>(H)).self_value();
+        return nlohmann::json{
+            {"dimension", dim},
+            {"count", sim_->fluid_count()},
+            {"boundaryCount", sim_->boundary_count()},
+            {"time", sim_->time()},
+            {"step", static_cast<double>(sim_->step_count())},
+            {"mass", sim_->particle_mass()},
+            {"supportRadius", H},
+            {"smoothingLength", 0.5 * H},
+            {"spacing", d.particle_spacing},
+            {"kernel", d.fluid.kernel.name},
+            {"kernelSigma", sigma},
+            {"restDensity", d.fluid.rest_density},
+            {"eos", {{"name", d.fluid.eos.name}, {"speedOfSound", d.fluid.eos.speed_of_sound}, {"gamma", d.fluid.eos.gamma},
+                     {"clampNegative", d.fluid.eos.clamp_negative_pressure}}},
+            {"viscosity", {{"model", d.fluid.viscosity.model}, {"alpha", d.fluid.viscosity.alpha},
+                           {"boundaryAlpha", d.fluid.viscosity.boundary_alpha}, {"kinematic", d.fluid.viscosity.kinematic},
+                           {"xsph", d.fluid.viscosity.xsph}}},
+            {"densityDiffusion", d.fluid.density_diffusion},
+            {"surfaceTension", d.fluid.surface_tension},
+            {"gravity", vec(d.gravity)},
+            {"domain", {{"min", vec(d.domain.min)}, {"max", vec(d.domain.max)}}},
+            {"positionSlack", b.position_slack},
+            {"wallDensity", b.gain != nullptr},
+            {"solver", {{"name", d.solver.name}, {"cfl", d.solver.cfl}, {"dtMin", d.solver.dt_min}, {"dtMax", d.solver.dt_max},
+                        {"blowupDensityError", d.solver.blowup_density_error}}},
+        }
+            .dump();
+    }
+    /// Address of one boundary-model array (0 volume, 1 rest fluid part, 2 gain, 3 hydrostatic offset;
+    /// boundaryCount() floats), or 0 when the solver does not use it.
+    size_t boundary_model_ptr(int k) const {
+        if (!sim_) return 0;
+        const BoundaryModel b = sim_->boundary_model();
+        const float* p[4] = {b.volume, b.rest_fluid_part, b.gain, b.hydrostatic_offset};
+        return k >= 0 && k < 4 ? reinterpret_cast<size_t>(p[k]) : 0;
+    }
+
     /// The definition in force as scene JSON text (loadable by the CLI: `rivulet run that.json`).
     std::string scene_json() const { return sim_ ? scene_to_json(def_) : std::string(); }
     /// Current value of every top-level parameter: {"path": value}.
@@ -418,6 +472,8 @@ EMSCRIPTEN_BINDINGS(rivulet_web) {
         .function("fieldPtr", &WebSimulation::field_ptr)
         .function("headerPtr", &WebSimulation::header_ptr)
         .function("headerSize", &WebSimulation::header_size)
+        .function("gpuSetupJson", &WebSimulation::gpu_setup_json)
+        .function("boundaryModelPtr", &WebSimulation::boundary_model_ptr)
         .function("sceneJson", &WebSimulation::scene_json)
         .function("valuesJson", &WebSimulation::values_json)
         .function("description", &WebSimulation::description)

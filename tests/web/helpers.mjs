@@ -18,6 +18,10 @@ const { serve } = await import(join(root, 'web', 'server.mjs'));
 export const chromiumArgs = ['--headless', '--no-sandbox', '--disable-gpu', '--disable-quic', '--no-first-run',
   '--disable-background-networking', '--disable-component-update', '--disable-sync'];
 
+/// Chromium's flags with its software WebGPU adapter (SwiftShader) in place of --disable-gpu.
+export const webgpuArgs = [...chromiumArgs.filter((f) => f !== '--disable-gpu'), '--enable-unsafe-webgpu',
+  '--enable-unsafe-swiftshader', '--use-webgpu-adapter=swiftshader'];
+
 /// Starts the static server on a free port; `isolation` sends COOP/COEP. Returns {url, close}.
 export async function startServer(isolation) {
   const server = await serve({ root: webRoot, port: 0, host: '127.0.0.1', isolation });
@@ -25,13 +29,13 @@ export async function startServer(isolation) {
   return { url: `http://127.0.0.1:${port}/`, close: () => new Promise((r) => server.close(r)) };
 }
 
-/// Launches Chromium with a fresh profile. Returns {context, close}.
-export async function launch(viewport = { width: 1100, height: 700 }) {
+/// Launches Chromium with a fresh profile (flags `args`, default chromiumArgs). Returns {context, close}.
+export async function launch(viewport = { width: 1100, height: 700 }, args = chromiumArgs) {
   const profile = mkdtempSync(join(tmpdir(), 'rivulet-chromium-'));
   const context = await chromium.launchPersistentContext(profile, {
     executablePath: process.env.CHROMIUM || '/usr/bin/chromium',
     headless: true,
-    args: chromiumArgs,
+    args,
     viewport,
     deviceScaleFactor: 1,
   });

@@ -1,6 +1,7 @@
 // The page: starts the simulation worker with the threads or the single-threaded module, builds the controls
 // from the core's parameter declarations, draws every frame with WebGL2, handles pointer interaction, live
-// numbers and plots, keeps the state in the URL, and exposes window.rivulet for automation.
+// numbers and plots, keeps the state in the URL, and exposes window.rivulet for automation. The worker steps
+// the scene with the WebGPU backend (web/js/gpu/) or the core; `?backend=webgpu|wasm` asks for one.
 import GUI from '../vendor/lil-gui.esm.js';
 import { Renderer } from './renderer.js';
 import { colormapNames, colormapGradient, defaultColormap } from './colormaps.js';
@@ -30,6 +31,10 @@ class App {
     const isolated = self.crossOriginIsolated === true && typeof SharedArrayBuffer === 'function';
     this.variant = this.query.build === 'single' || !isolated ? 'single' : 'threads';
     this.shared = this.variant === 'threads' && isolated;
+    this.backendRequest = this.query.backend === 'wasm' ? 'wasm' : 'webgpu';
+    this.backend = 'wasm';      // who steps the scene on screen (from the worker's 'loaded')
+    this.adapter = '';
+    this.notice = '';
     this.pending = new Map();   // request id -> {resolve, reject}
     this.nextId = 1;
     this.generation = 0;        // of the scene on screen
@@ -68,7 +73,7 @@ class App {
         if (!r.ok) throw new Error(`scenes/index.json: HTTP ${r.status}`);
         return r.json();
       }),
-      this.request({ cmd: 'init', variant: this.variant }, 'module'),
+      this.request({ cmd: 'init', variant: this.variant, backend: this.backendRequest }, 'module'),
     ]);
     this.scenes = scenes;
     this.buildGui();
@@ -153,6 +158,7 @@ class App {
 
   onLoaded(info) {
     this.generation = info.generation;
+    this.setBackend(info.backend, info.adapter, info.notice);
     this.scene = info;
     this.values = info.values;
     if (this.failedMessage) {
@@ -355,6 +361,7 @@ class App {
       const r = await this.request({ cmd: 'set', path, value: text }, 'set');
       this.overrides.set(path, text);
       this.values = r.values;
+      if (r.backend) this.setBackend(r.backend, this.adapter, r.notice);
       this.paramControls?.update(r.values, this.scene.dimension);
       this.writeUrl();
       this.hideError();
@@ -434,7 +441,7 @@ class App {
     if (this.view.style !== 'particles') view['view.style'] = this.view.style;
     if (!this.view.autoRange) view['view.range'] = `${this.view.lo},${this.view.hi}`;
     if (this.view.points !== 1) view['view.points'] = String(this.view.points);
-    const q = formatQuery({ scene: this.sceneName, overrides: this.overrides, view, build: this.query.build });
+    const q = formatQuery({ scene: this.sceneName, overrides: this.overrides, view, build: this.query.build, backend: this.query.backend });
     history.replaceState(null, '', `${location.pathname}${q}`);
   }
 
@@ -643,6 +650,19 @@ class App {
     this.updateLegend();
   }
 
+  /// Shows who steps the scene in the badge and the reason for a fallback in the one-line notice.
+  setBackend(backend, adapter, notice) {
+    this.backend = backend;
+    if (adapter) this.adapter = adapter;
+    const el = $('backend');
+    el.textContent = backend === 'webgpu' ? `WebGPU · ${this.adapter}` : 'WebAssembly';
+    el.dataset.backend = backend;
+    if (notice && notice !== this.notice) console.warn(`rivulet: ${notice}`);
+    this.notice = notice || '';
+    $('notice').textContent = this.notice;
+    $('notice').classList.toggle('hidden', !this.notice);
+  }
+
   updateStaticNumbers() {
     $('scene-name').textContent = this.sceneName ? `${this.sceneName} · ${this.scene.solver}` : '';
     $('scene-desc').textContent = this.scene.description;
@@ -748,6 +768,9 @@ class App {
       scene: this.sceneName,
       solver: this.values['solver.name'] ?? null,
       build: this.module?.variant ?? this.variant,
+      backend: this.backend,
+      adapter: this.backend === 'webgpu' ? this.adapter : '',
+      notice: this.notice,
       threads: this.module?.threads ?? 1,
       crossOriginIsolated: self.crossOriginIsolated === true,
       particles: l.particles ?? 0,

@@ -1,0 +1,155 @@
+// What every WGSL pass of the WebGPU backend shares: the parameter block (one uniform buffer), the SPH
+// kernel (kernels/kernel.h: same pieces and normalisation, sigma from the core), the uniform grid's cell
+// lookup and the neighbour loop over the 3^D cells around a point.
+//
+//     const code = prelude(dim) + `@compute @workgroup_size(64) fn main(...) { ${neighbourLoop('xi', '0u', 'body')} }`;
+
+/// Threads per workgroup of the per-particle passes.
+export const WG = 64;
+/// Threads per workgroup of the scans and reductions.
+export const WG_REDUCE = 256;
+/// Steps one batch (one submit) may take: the length of the per-step dt log.
+export const MAX_BATCH = 1024;
+
+/// Float slots of the parameter block (13 rows of 4; u32 rows are written through a Uint32Array view).
+export const P = {
+  gridMin: 0, gridDims: 4, gravity: 8, lower: 12, upper: 16, pointer: 20, pointerVel: 24, counts: 28, eos: 32,
+  visc: 36, step: 40, misc: 44, size: 52,
+};
+
+/// The WGSL prelude for dimension `dim`: the Params struct at group 0 binding 0, the kernel and the grid.
+export function prelude(dim) {
+  return /* wgsl */ `
+const DIM: u32 = ${dim}u;
+struct Params {
+  gridMin: vec4<f32>,    // grid origin (m); w: 1 / cell size
+  gridDims: vec4<u32>,   // cells per axis; w: cell count C
+  gravity: vec4<f32>,    // m/s^2; w: particle mass m
+  lower: vec4<f32>,      // escape box (domain - slack); w: support radius H
+  upper: vec4<f32>,      // escape box (domain + slack); w: smoothing length h
+  pointer: vec4<f32>,    // pointer centre (m); w: radius (0: off)
+  pointerVel: vec4<f32>, // pointer velocity (m/s); w: push strength (m/s^2)
+  counts: vec4<u32>,     // fluid count, boundary count, kernel (0 cubic spline, 1 Wendland C2), EoS (0 Tait, 1 linear)
+  eos: vec4<f32>,        // rho0, c0, gamma, clamp negative pressure (1 or 0)
+  visc: vec4<f32>,       // alpha, boundary alpha, kernel sigma, pointer follow rate (1/s)
+  step: vec4<f32>,       // cfl, dt_min, dt_max, blow-up density error
+  misc: vec4<u32>,       // displayed field, 0, 0, 0
+}
+@group(0) @binding(0) var<uniform> P: Params;
+
+// W(r) (1/m^D), Monaghan's cubic spline or Wendland C2 with support H (kernels/kernel.h).
+fn kernelW(r: f32) -> f32 {
+  let s = r / P.lower.w;
+  if (s >= 1.0) { return 0.0; }
+  let sigma = P.visc.z;
+  if (P.counts.z == 0u) {
+    let q = 2.0 * s;
+    if (q < 1.0) { return sigma * (1.0 - 1.5 * q * q + 0.75 * q * q * q); }
+    let t = 2.0 - q;
+    return sigma * 0.25 * t * t * t;
+  }
+  let t = 1.0 - s;
+  let t2 = t * t;
+  return sigma * t2 * t2 * (1.0 + 4.0 * s);
+}
+
+// F = W'(r) / r (1/m^(D+2)) for r > 0, so grad_i W = (x_i - x_j) F.
+fn kernelF(r: f32) -> f32 {
+  let H = P.lower.w;
+  let s = r / H;
+  if (s >= 1.0) { return 0.0; }
+  let sigma = P.visc.z;
+  if (P.counts.z == 0u) {
+    let q = 2.0 * s;
+    let dq = 2.0 / H;
+    if (q < 1.0) { return sigma * dq * dq * (-3.0 + 2.25 * q); }
+    let t = 2.0 - q;
+    return -sigma * dq * 0.75 * t * t / r;
+  }
+  let t = 1.0 - s;
+  return -sigma * 20.0 * t * t * t / (H * H);
+}
+
+// Pressure (Pa) at density rho: Tait or linear, with the optional clamp of negative pressures (eos/equation_of_state.h).
+fn eosPressure(rho: f32) -> f32 {
+  let rho0 = P.eos.x;
+  let c2 = P.eos.y * P.eos.y;
+  var p: f32;
+  if (P.counts.w == 0u) {
+    let gamma = P.eos.z;
+    let ratio = rho / rho0;
+    var power: f32;
+    if (gamma == 7.0) {
+      let r2 = ratio * ratio;
+      power = r2 * r2 * r2 * ratio;
+    } else {
+      power = pow(max(ratio, 0.0), gamma);
+    }
+    p = rho0 * c2 / gamma * (power - 1.0);
+  } else {
+    p = c2 * (rho - rho0);
+  }
+  if (P.eos.w > 0.5 && p < 0.0) { return 0.0; }
+  return p;
+}
+
+fn cellCoord(x: vec3<f32>) -> vec3<i32> {
+  let c = vec3<i32>(floor((x - P.gridMin.xyz) * P.gridMin.w));
+  return clamp(c, vec3<i32>(0), vec3<i32>(P.gridDims.xyz) - vec3<i32>(1));
+}
+fn cellIndex(c: vec3<i32>) -> u32 {
+  return u32(c.x) + P.gridDims.x * (u32(c.y) + P.gridDims.y * u32(c.z));
+}
+fn finite(x: f32) -> bool {
+  return (bitcast<u32>(x) & 0x7f800000u) != 0x7f800000u;
+}
+`;
+}
+
+/// WGSL that runs `body` for every index j (a u32 variable) in the cells around `xi` (a vec3<f32>
+/// expression): the 3^D cells, each row of three cells along x one contiguous range of `cellStart`
+/// entries from `base` (0u: fluid, C + 1: boundary).
+export function neighbourLoop(xi, base, body) {
+  return /* wgsl */ `{
+    let nc = cellCoord(${xi});
+    let zr = select(0, 1, DIM == 3u);
+    for (var dz = -zr; dz <= zr; dz++) {
+      let z = nc.z + dz;
+      if (z < 0 || z >= i32(P.gridDims.z)) { continue; }
+      for (var dy = -1; dy <= 1; dy++) {
+        let y = nc.y + dy;
+        if (y < 0 || y >= i32(P.gridDims.y)) { continue; }
+        let row = P.gridDims.x * (u32(y) + P.gridDims.y * u32(z)) + ${base};
+        let jb = cellStart[row + u32(max(nc.x - 1, 0))];
+        let je = cellStart[row + u32(min(nc.x + 1, i32(P.gridDims.x) - 1)) + 1u];
+        for (var j = jb; j < je; j++) { ${body} }
+      }
+    }
+  }`;
+}
+
+/// A compute pipeline from `code` and `entry`, with its own (auto) bind group layout.
+export function pipeline(device, code, entry, label) {
+  const module = device.createShaderModule({ code, label });
+  return device.createComputePipeline({ layout: 'auto', compute: { module, entryPoint: entry }, label: `${label}.${entry}` });
+}
+
+/// A bind group for `pipe` from buffers in binding order (binding 0 is always the parameter block).
+export function bindGroup(device, pipe, buffers) {
+  return device.createBindGroup({
+    layout: pipe.getBindGroupLayout(0),
+    entries: buffers.map((buffer, binding) => ({ binding, resource: { buffer } })),
+  });
+}
+
+/// Records each {pipe, group, [key]: workgroups} of `list` as a compute pass of its own: Dawn on SwiftShader
+/// takes about 1 ms per dispatch after the first within a pass and 0.1 ms per pass (docs/web.md, WebGPU).
+export function encodeDispatches(encoder, list, key) {
+  for (const p of list) {
+    const pass = encoder.beginComputePass();
+    pass.setPipeline(p.pipe);
+    pass.setBindGroup(0, p.group);
+    pass.dispatchWorkgroups(p[key]);
+    pass.end();
+  }
+}

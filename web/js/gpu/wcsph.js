@@ -1,0 +1,252 @@
+// The WCSPH step after the grid build, as the core's wcsph solver without delta-SPH takes it
+// (solvers/wcsph_monaghan1994.cpp, world_density.cpp, world_forces.cpp, world_time_step.cpp):
+//   density      rho_i = m sum_j W_ij + rho0 sum_b V_b W_ib, p_i = EoS(rho_i); neighbour count for display
+//   wallDensity  rho_b = rho0 + s_b (m sum_j W_bj - rest part_b) + offset_b, p_b = max(EoS(rho_b), 0) where
+//                rho_b > rho0, stored as s_b p_b / rho_b^2
+//   forces       gravity, Monaghan's artificial viscosity (fluid and walls, the 0.01 h^2 term), the
+//                symmetric pressure force with the walls' own pressure, the pointer force
+//                (and per workgroup the largest |v|^2, |a|^2 and compression, non-finite accelerations)
+//   finish       dt = min(dt_max, 0.25 sqrt(h / a_max), cfl h / (c0 + v_max)), the blow-up tests, the dt log
+//   integrate    symplectic Euler (v += a dt, x += v dt) and the escape test; undo restores the last good
+//                state when a particle left the domain (finish, or the batch's readback, then stops)
+// Nothing is read back: dt stays on the GPU (state.dt) and each step's dt goes to the log the frame reads.
+//
+//     const w = new WcsphPasses(device, dim, buffers, n, nb);
+//     w.encode(encoder);      // one step after GridSort.encode
+import { WG, WG_REDUCE, MAX_BATCH, prelude, encodeDispatches, neighbourLoop, pipeline, bindGroup } from './common.js';
+
+/// Failure codes in state.code (0: running).
+export const FAILURE = { density: 1, acceleration: 2, dt: 3, escaped: 4 };
+
+/// WGSL of the state block: failure code, steps taken in this batch, escape flag, dt and the values behind
+/// a failure.
+export const stateStruct = (atomicEscape) => /* wgsl */ `
+struct State {
+  code: u32, steps: u32, escaped: ${atomicEscape ? 'atomic<u32>' : 'u32'}, pad: u32,
+  dt: f32, vmax: f32, amax: f32, errmax: f32,
+}`;
+
+/// The WCSPH passes of one step. `b`: params, pos, vel, acc, rhoP, count, cellStart, bpos (w: volume),
+/// bmodel (rest part, gain, offset), bterm, partials (one per WG particles), state, dtLog.
+export class WcsphPasses {
+  constructor(device, dim, b, n, nb, cells) {
+    const pre = prelude(dim);
+    const fluidBase = '0u', wallBase = 'P.gridDims.w + 1u';
+    // Fluid densities (threads 0..n-1) and the walls' own (threads n..n+nb-1) in one dispatch: both read
+    // only the positions.
+    const density = pipeline(device, `${pre}
+@group(0) @binding(1) var<storage, read> pos: array<vec4<f32>>;
+@group(0) @binding(2) var<storage, read> cellStart: array<u32>;
+@group(0) @binding(3) var<storage, read> bpos: array<vec4<f32>>;
+@group(0) @binding(4) var<storage, read_write> rhoP: array<vec2<f32>>;
+@group(0) @binding(5) var<storage, read_write> count: array<f32>;
+@group(0) @binding(6) var<storage, read> bmodel: array<vec4<f32>>;
+@group(0) @binding(7) var<storage, read_write> bterm: array<f32>;
+@compute @workgroup_size(${WG}) fn main(@builtin(global_invocation_id) g: vec3<u32>) {
+  let H2 = P.lower.w * P.lower.w;
+  let rho0 = P.eos.x;
+  if (g.x >= P.counts.x) {
+    let b = g.x - P.counts.x;
+    if (b >= P.counts.y) { return; }
+    let xb = bpos[b].xyz;
+    var s = 0.0;
+    ${neighbourLoop('xb', fluidBase, `
+      let d = xb - pos[j].xyz;
+      let r2 = dot(d, d);
+      if (r2 < H2) { s += kernelW(sqrt(r2)); }`)}
+    let model = bmodel[b];
+    let rho = rho0 + model.y * (P.gravity.w * s - model.x) + model.z;
+    var p = 0.0;
+    if (rho > rho0) { p = max(0.0, eosPressure(rho)); }
+    var term = 0.0;
+    if (p > 0.0) { term = model.y * p / (rho * rho); }
+    bterm[b] = term;
+    return;
+  }
+  let i = g.x;
+  let xi = pos[i].xyz;
+  var fs = 0.0;
+  var bs = 0.0;
+  var k = 0u;
+  ${neighbourLoop('xi', fluidBase, `
+    let d = xi - pos[j].xyz;
+    let r2 = dot(d, d);
+    if (r2 < H2) { fs += kernelW(sqrt(r2)); k++; }`)}
+  ${neighbourLoop('xi', wallBase, `
+    let q = bpos[j];
+    let d = xi - q.xyz;
+    let r2 = dot(d, d);
+    if (r2 < H2) { bs += q.w * kernelW(sqrt(r2)); k++; }`)}
+  let rho = P.gravity.w * fs + rho0 * bs;
+  rhoP[i] = vec2<f32>(rho, eosPressure(rho));
+  count[i] = f32(k) - 1.0;
+}`, 'main', 'wcsph.density');
+    const forces = pipeline(device, `${pre}
+@group(0) @binding(1) var<storage, read> pos: array<vec4<f32>>;
+@group(0) @binding(2) var<storage, read> vel: array<vec4<f32>>;
+@group(0) @binding(3) var<storage, read> rhoP: array<vec2<f32>>;
+@group(0) @binding(4) var<storage, read> cellStart: array<u32>;
+@group(0) @binding(5) var<storage, read> bpos: array<vec4<f32>>;
+@group(0) @binding(6) var<storage, read> bterm: array<f32>;
+@group(0) @binding(7) var<storage, read_write> acc: array<vec4<f32>>;
+@group(0) @binding(8) var<storage, read_write> partials: array<vec4<f32>>;
+var<workgroup> tmp: array<vec4<f32>, ${WG}>;
+@compute @workgroup_size(${WG}) fn main(@builtin(global_invocation_id) g: vec3<u32>,
+    @builtin(local_invocation_index) l: u32, @builtin(workgroup_id) wg: vec3<u32>) {
+  // Per workgroup: the largest |v|^2, |a|^2 and compression, and whether an acceleration is not finite.
+  tmp[l] = forceOf(g.x);
+  workgroupBarrier();
+  for (var s = ${WG / 2}u; s > 0u; s = s / 2u) {
+    if (l < s) { tmp[l] = max(tmp[l], tmp[l + s]); }
+    workgroupBarrier();
+  }
+  if (l == 0u) { partials[wg.x] = tmp[0]; }
+}
+
+fn forceOf(i: u32) -> vec4<f32> {
+  if (i >= P.counts.x) { return vec4<f32>(0.0); }
+  let xi = pos[i].xyz;
+  let vi = vel[i].xyz;
+  let ri = rhoP[i];
+  let termI = ri.y / (ri.x * ri.x);
+  let H2 = P.lower.w * P.lower.w;
+  let h = P.upper.w;
+  let m = P.gravity.w;
+  let rho0 = P.eos.x;
+  let c0 = P.eos.y;
+  let eps = 0.01 * h * h;
+  let fluidVisc = -P.visc.x * c0 * h * m;
+  let wallVisc = -P.visc.y * c0 * h * rho0;
+  var a = vec3<f32>(0.0);
+  ${neighbourLoop('xi', fluidBase, `
+    let d = xi - pos[j].xyz;
+    let r2 = dot(d, d);
+    if (r2 < H2 && r2 > 0.0) {
+      let F = kernelF(sqrt(r2));
+      let rj = rhoP[j];
+      // Monaghan (1992) symmetric pressure force.
+      var w = -m * F * (termI + rj.y / (rj.x * rj.x));
+      // Artificial viscosity, approaching pairs only.
+      let vx = dot(vi - vel[j].xyz, d);
+      if (vx < 0.0) { w -= fluidVisc * vx * F / ((r2 + eps) * (0.5 * (ri.x + rj.x))); }
+      a += d * w;
+    }`)}
+  ${neighbourLoop('xi', wallBase, `
+    let q = bpos[j];
+    let d = xi - q.xyz;
+    let r2 = dot(d, d);
+    if (r2 < H2 && r2 > 0.0) {
+      let F = kernelF(sqrt(r2));
+      var w = -rho0 * q.w * F * (termI + bterm[j]);
+      let vx = dot(vi, d);
+      if (P.visc.y > 0.0 && vx < 0.0) { w -= wallVisc * q.w * vx * F / ((r2 + eps) * ri.x); }
+      a += d * w;
+    }`)}
+  a += P.gravity.xyz;
+  // The pointer force (rivulet::make_pointer_force): the velocity taken on at the follow rate and a radial
+  // push, falling smoothly to zero at the radius.
+  let R = P.pointer.w;
+  if (R > 0.0) {
+    let d = xi - P.pointer.xyz;
+    let r2 = dot(d, d);
+    if (r2 < R * R) {
+      let r = sqrt(r2);
+      let fall = (1.0 - r / R) * (1.0 - r / R);
+      var dir = vec3<f32>(0.0);
+      if (r > 1e-12) { dir = d / r; }
+      a += fall * (P.pointerVel.w * dir + P.visc.w * (P.pointerVel.xyz - vi));
+    }
+  }
+  acc[i] = vec4<f32>(a, 0.0);
+  let a2 = dot(a, a);
+  if (!finite(a2)) { return vec4<f32>(dot(vi, vi), 0.0, 0.0, 1.0); }
+  return vec4<f32>(dot(vi, vi), a2, max(0.0, ri.x / rho0 - 1.0), 0.0);
+}`, 'main', 'wcsph.forces');
+    const groups = Math.ceil(n / WG);
+    const finish = pipeline(device, `${pre}
+${stateStruct(false)}
+@group(0) @binding(1) var<storage, read> partials: array<vec4<f32>>;
+@group(0) @binding(2) var<storage, read_write> state: State;
+@group(0) @binding(3) var<storage, read_write> dtLog: array<f32>;
+var<workgroup> tmp: array<vec4<f32>, ${WG_REDUCE}>;
+@compute @workgroup_size(${WG_REDUCE}) fn main(@builtin(local_invocation_index) l: u32) {
+  var v = vec4<f32>(0.0);
+  for (var k = l; k < ${groups}u; k = k + ${WG_REDUCE}u) { v = max(v, partials[k]); }
+  tmp[l] = v;
+  workgroupBarrier();
+  for (var s = ${WG_REDUCE / 2}u; s > 0u; s = s / 2u) {
+    if (l < s) { tmp[l] = max(tmp[l], tmp[l + s]); }
+    workgroupBarrier();
+  }
+  if (l != 0u || state.code != 0u) { return; }
+  // A particle left the domain in the last step (undone by the undo pass): stop here.
+  if (state.escaped != 0u) {
+    state.code = ${FAILURE.escaped}u;
+    if (state.steps > 0u) { state.steps = state.steps - 1u; }
+    return;
+  }
+  let r = tmp[0];
+  let vmax = sqrt(r.x);
+  let amax = sqrt(r.y);
+  let h = P.upper.w;
+  var dt = P.step.z;
+  if (amax > 0.0) { dt = min(dt, 0.25 * sqrt(h / amax)); }
+  dt = min(dt, P.step.x * h / (P.eos.y + vmax));
+  state.vmax = vmax;
+  state.amax = amax;
+  state.errmax = r.z;
+  state.dt = dt;
+  if (r.z > P.step.w) { state.code = ${FAILURE.density}u; return; }
+  if (r.w > 0.0) { state.code = ${FAILURE.acceleration}u; return; }
+  if (dt < P.step.y) { state.code = ${FAILURE.dt}u; return; }
+  dtLog[min(state.steps, ${MAX_BATCH - 1}u)] = dt;
+  state.steps = state.steps + 1u;
+}`, 'main', 'wcsph.finish');
+    const integrate = pipeline(device, `${pre}
+${stateStruct(true)}
+@group(0) @binding(1) var<storage, read_write> pos: array<vec4<f32>>;
+@group(0) @binding(2) var<storage, read_write> vel: array<vec4<f32>>;
+@group(0) @binding(3) var<storage, read> acc: array<vec4<f32>>;
+@group(0) @binding(4) var<storage, read_write> state: State;
+@compute @workgroup_size(${WG}) fn main(@builtin(global_invocation_id) g: vec3<u32>) {
+  let i = g.x;
+  if (i >= P.counts.x || state.code != 0u) { return; }
+  let dt = state.dt;
+  let v = vel[i].xyz + acc[i].xyz * dt;
+  let x = pos[i].xyz + v * dt;
+  vel[i] = vec4<f32>(v, 0.0);
+  pos[i] = vec4<f32>(x, pos[i].w);
+  // lo <= x <= hi fails for NaN and Inf as well.
+  if (!(all(x >= P.lower.xyz) && all(x <= P.upper.xyz))) { atomicStore(&state.escaped, 1u); }
+}`, 'main', 'wcsph.integrate');
+    const undo = pipeline(device, `${pre}
+${stateStruct(false)}
+@group(0) @binding(1) var<storage, read_write> pos: array<vec4<f32>>;
+@group(0) @binding(2) var<storage, read_write> vel: array<vec4<f32>>;
+@group(0) @binding(3) var<storage, read> acc: array<vec4<f32>>;
+@group(0) @binding(4) var<storage, read> state: State;
+@compute @workgroup_size(${WG}) fn main(@builtin(global_invocation_id) g: vec3<u32>) {
+  let i = g.x;
+  if (i >= P.counts.x || state.escaped == 0u || state.code != 0u) { return; }
+  let dt = state.dt;
+  let v = vel[i].xyz;
+  pos[i] = vec4<f32>(pos[i].xyz - v * dt, pos[i].w);
+  vel[i] = vec4<f32>(v - acc[i].xyz * dt, 0.0);
+}`, 'main', 'wcsph.undo');
+    const per = Math.ceil(n / WG);
+    this.passes = [
+      [density, [b.params, b.pos, b.cellStart, b.bpos, b.rhoP, b.count, b.bmodel, b.bterm], Math.ceil((n + nb) / WG)],
+      [forces, [b.params, b.pos, b.vel, b.rhoP, b.cellStart, b.bpos, b.bterm, b.acc, b.partials], per],
+      [finish, [b.params, b.partials, b.state, b.dtLog], 1],
+      [integrate, [b.params, b.pos, b.vel, b.acc, b.state], per],
+      [undo, [b.params, b.pos, b.vel, b.acc, b.state], per],
+    ].map(([pipe, bufs, count]) => ({ pipe, group: bindGroup(device, pipe, bufs), count }));
+    // The density pass alone, for the initial state's densities and pressures.
+    this.densityOnly = this.passes.slice(0, 1);
+  }
+
+  /// Records one step's passes (after the grid build) into `encoder`.
+  encode(encoder, passes = this.passes) {
+    encodeDispatches(encoder, passes, 'count');
+  }
+}
