@@ -14,7 +14,7 @@ export async function openDevice() {
   } catch (e) {
     return { reason: `WebGPU adapter request failed: ${e.message || e}` };
   }
-  if (!adapter) return { reason: 'WebGPU gives no adapter here' };
+  if (!adapter) return { reason: 'navigator.gpu gives no adapter' };
   if (adapter.limits.maxStorageBuffersPerShaderStage < 8) {
     return { reason: `the WebGPU adapter offers ${adapter.limits.maxStorageBuffersPerShaderStage} storage buffers per stage; the passes need 8` };
   }

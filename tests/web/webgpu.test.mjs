@@ -1,0 +1,158 @@
+// The WebGPU backend on Chromium's software adapter (SwiftShader; docs/web.md, WebGPU): the same steps as
+// the core at a pinned dt, a dam break to t = 0.5 s, and the page's choice of backend (WebGPU where an
+// adapter exists and the options allow, WebAssembly with a notice otherwise). SwiftShader runs compute on
+// the CPU at a few milliseconds per dispatch, so the scenes are a few hundred particles.
+import assert from 'node:assert/strict';
+import { after, before, describe, it } from 'node:test';
+import { canvasPixels, differingFraction, frames, launch, openPage, record, shot, startServer, webgpuArgs } from './helpers.mjs';
+
+let server, browser;
+before(async () => {
+  server = await startServer(true);
+  browser = await launch(undefined, webgpuArgs);
+});
+after(async () => {
+  await browser?.close();
+  await server?.close();
+});
+
+const query = (o) => Object.entries(o).map(([k, v]) => `${k}=${encodeURIComponent(v)}`).join('&');
+
+/// Opens `scene` with `overrides` on `backend`, resets paused, takes exactly `steps` steps and returns the
+/// particles (arrays) and stats.
+async function stepped(backend, scene, overrides, steps) {
+  const page = await openPage(browser.context, `${server.url}?${query({ scene, ...overrides, backend })}`);
+  await page.evaluate(() => window.rivulet.pause());
+  await page.evaluate(() => window.rivulet.reset());
+  await page.evaluate((n) => window.rivulet.step(n), steps);
+  await page.waitForFunction((n) => window.rivulet.stats().step >= n, steps, { timeout: 60000, polling: 100 });
+  const out = await page.evaluate(async () => {
+    const p = await window.rivulet.particles();
+    const s = window.rivulet.stats();
+    return { s, n: p.count, dim: p.dimension, pos: Array.from(p.positions), rho: Array.from(p.densities), p: Array.from(p.pressures), ids: Array.from(p.ids) };
+  });
+  assert.deepEqual(page.errors, []);
+  await page.close();
+  return out;
+}
+
+/// Largest differences between two exports, matched by particle id.
+function compare(a, b) {
+  assert.equal(a.n, b.n, 'particle counts differ');
+  const at = new Map(a.ids.map((id, i) => [id, i]));
+  let dx = 0, drho = 0, dp = 0, pmax = 0;
+  for (let j = 0; j < b.n; ++j) {
+    const i = at.get(b.ids[j]);
+    for (let d = 0; d < a.dim; ++d) dx = Math.max(dx, Math.abs(a.pos[i * a.dim + d] - b.pos[j * b.dim + d]));
+    drho = Math.max(drho, Math.abs(a.rho[i] - b.rho[j]));
+    dp = Math.max(dp, Math.abs(a.p[i] - b.p[j]));
+    pmax = Math.max(pmax, Math.abs(a.p[i]));
+  }
+  return { dx, drho, dp, pmax };
+}
+
+describe('WebGPU backend', () => {
+  for (const [scene, overrides, steps] of [
+    ['dam_break_2d', { particle_spacing: 0.008 }, 50],
+    ['dam_break_3d_small', { particle_spacing: 0.0292 }, 30],
+  ]) {
+    it(`takes the core's WCSPH steps: ${scene}, ${steps} steps of 50 us`, async () => {
+      // dt_max below the CFL step (0.4 h / (c0 + v) >= 1e-4 s here): both take exactly 50 us per step.
+      const o = { ...overrides, 'solver.name': 'wcsph', 'solver.dt_max': 5e-5 };
+      const gpu = await stepped('webgpu', scene, o, steps);
+      const cpu = await stepped('wasm', scene, o, steps);
+      assert.equal(gpu.s.backend, 'webgpu');
+      assert.equal(cpu.s.backend, 'wasm');
+      assert.equal(gpu.s.step, cpu.s.step);
+      assert.ok(Math.abs(gpu.s.time - cpu.s.time) < 1e-9, `time ${gpu.s.time} vs ${cpu.s.time}`);
+      const d = compare(cpu, gpu);
+      record(`webgpu_vs_wasm_${scene}`, { steps, ...d });
+      // Float32 sums in another order (and the core's r^2 kernel table, within 1e-6 of the spline) differ
+      // by ~1e-6 of rho0 per step; near rest that moves particles by far less than 1e-4 of the spacing.
+      const spacing = overrides.particle_spacing;
+      assert.ok(d.dx < 1e-4 * spacing, `positions differ by ${d.dx} m`);
+      assert.ok(d.drho < 1e-4 * 1000, `densities differ by ${d.drho} kg/m^3`);
+      // dp/drho = c0^2 = 900 m^2/s^2: the density tolerance in pressure.
+      assert.ok(d.dp < 900 * 0.1, `pressures differ by ${d.dp} Pa (largest ${d.pmax} Pa)`);
+    });
+  }
+
+  it('runs a dam break to t = 0.5 s without blow-up, inside the walls, never gaining energy', async () => {
+    const o = { scene: 'dam_break_2d', particle_spacing: 0.02, 'fluid.eos.speed_of_sound': 15, 'solver.name': 'wcsph', backend: 'webgpu' };
+    const page = await openPage(browser.context, `${server.url}?${query(o)}`);
+    await page.evaluate(() => window.rivulet.pause());
+    await page.evaluate(() => window.rivulet.reset());
+    await page.evaluate(() => window.rivulet.set('run.stepsPerFrame', 100));
+    await page.evaluate(() => window.rivulet.resume());
+    const energies = [];
+    let s;
+    for (;;) {
+      s = await page.evaluate(() => window.rivulet.stats());
+      assert.equal(s.backend, 'webgpu');
+      assert.equal(s.failed, null);
+      energies.push([s.time, s.kineticEnergy + s.potentialEnergy]);
+      if (s.time >= 0.5) break;
+      await new Promise((r) => setTimeout(r, 200));
+    }
+    const p = await page.evaluate(async () => {
+      const q = await window.rivulet.particles();
+      return { pos: Array.from(q.positions), n: q.count };
+    });
+    await shot(page, 'webgpu_dam_break_0.5s');
+    record('webgpu_dam_break_energy', energies);
+    const e0 = energies[0][1];
+    // KE + PE can only fall: the artificial viscosity dissipates and compression stores energy; 1e-5 is
+    // float32 rounding of the sums over ~100 particles.
+    for (const [t, e] of energies) assert.ok(e <= e0 * (1 + 1e-5), `energy ${e} J/m at t = ${t} s above the initial ${e0}`);
+    assert.ok(energies.at(-1)[1] < e0, 'the collapse converted no potential energy');
+    for (let i = 0; i < p.n; ++i) {
+      const x = p.pos[2 * i], y = p.pos[2 * i + 1];
+      assert.ok(x >= 0 && x <= 0.584 && y >= 0 && y <= 0.4, `particle ${i} at (${x}, ${y}) is outside the tank`);
+    }
+    assert.deepEqual(page.errors, []);
+    await page.close();
+  });
+
+  it('the page runs on WebGPU, and on WebAssembly when asked', async () => {
+    const page = await openPage(browser.context, `${server.url}?scene=dam_break_2d&solver.name=wcsph&particle_spacing=0.01&backend=webgpu`);
+    const s = await page.evaluate(() => window.rivulet.stats());
+    assert.equal(s.backend, 'webgpu');
+    assert.match(s.adapter, /swiftshader/i);
+    assert.match(await page.textContent('#backend'), /WebGPU/);
+    await frames(page, 4);
+    const a = await canvasPixels(page);
+    await page.evaluate(() => window.rivulet.set('run.stepsPerFrame', 50));
+    await page.waitForFunction((t) => window.rivulet.stats().time > t + 0.05, s.time, { timeout: 60000, polling: 100 });
+    await frames(page, 4);
+    const b = await canvasPixels(page);
+    await shot(page, 'webgpu_dam_break_2d_page');
+    assert.ok(differingFraction(a, b) > 0.001, 'the picture did not change');
+    // A solver or option the GPU path does not run yet falls back, with a notice naming it.
+    await page.evaluate(() => window.rivulet.set('solver.name', 'dfsph'));
+    const f = await page.evaluate(() => window.rivulet.stats());
+    assert.equal(f.backend, 'wasm');
+    assert.match(f.notice, /solver dfsph/);
+    await page.evaluate(() => window.rivulet.load('pressure_wave_2d'));
+    assert.match(await page.evaluate(() => window.rivulet.stats().notice), /delta-SPH/);
+    assert.deepEqual(page.errors, []);
+    await page.close();
+    const w = await openPage(browser.context, `${server.url}?scene=dam_break_2d&solver.name=wcsph&backend=wasm`);
+    assert.equal((await w.evaluate(() => window.rivulet.stats())).backend, 'wasm');
+    assert.equal(await w.evaluate(() => window.rivulet.stats().notice), '');
+    await w.close();
+  });
+
+  it('falls back to WebAssembly with a notice where WebGPU gives no adapter', async () => {
+    const plain = await launch();  // --disable-gpu
+    try {
+      const page = await openPage(plain.context, `${server.url}?scene=dam_break_2d&solver.name=wcsph`);
+      const s = await page.evaluate(() => window.rivulet.stats());
+      assert.equal(s.backend, 'wasm');
+      assert.match(s.notice, /WebGPU.*WebAssembly/);
+      assert.ok(await page.isVisible('#notice'));
+      await shot(page, 'webgpu_fallback_notice');
+    } finally {
+      await plain.close();
+    }
+  });
+});
