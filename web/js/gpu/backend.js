@@ -271,4 +271,3 @@ export class GpuSimulation {
   }
 }
 
-export { WG };
