@@ -64,6 +64,23 @@ else()
   message(STATUS "Mesh obstacles: off (Assimp not found or RIVULET_MESH_FILES=OFF; apt-get install libassimp-dev)")
 endif()
 
+# Distributed runs over MPI ranks (mpirun -np N rivulet run SCENE): on by default when MPI is found
+# (Debian: libopenmpi-dev, openmpi-bin). The core library makes no MPI call; src/mpi holds the
+# Communicator over MPI (rivulet_mpi), linked into the command-line tool and the MPI tests.
+find_package(MPI COMPONENTS CXX QUIET)
+option(RIVULET_MPI "Build distributed runs over MPI (needs an MPI implementation)" ${MPI_CXX_FOUND})
+if(RIVULET_MPI)
+  if(NOT MPI_CXX_FOUND)
+    message(FATAL_ERROR "RIVULET_MPI needs MPI (Debian: libopenmpi-dev openmpi-bin)")
+  endif()
+  add_library(rivulet_mpi STATIC ${CMAKE_SOURCE_DIR}/src/mpi/mpi_communicator.cpp)
+  target_include_directories(rivulet_mpi PUBLIC ${CMAKE_SOURCE_DIR}/src)
+  target_link_libraries(rivulet_mpi PUBLIC rivulet MPI::MPI_CXX)
+  target_compile_definitions(rivulet_mpi PUBLIC RIVULET_HAVE_MPI=1)
+else()
+  message(STATUS "MPI: off (MPI not found or RIVULET_MPI=OFF; apt-get install libopenmpi-dev openmpi-bin)")
+endif()
+
 if(EXISTS ${CMAKE_SOURCE_DIR}/src/cli/CMakeLists.txt)
   add_subdirectory(src/cli)
 endif()

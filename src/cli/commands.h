@@ -4,6 +4,7 @@
 #include <string>
 #include <vector>
 
+#include "parallel/communicator.h"
 #include "parallel/job_system.h"
 
 namespace rivulet::cli {
@@ -45,8 +46,8 @@ struct BenchArgs {
     bool json = false;                 ///< Also print one JSON object as the last line.
 };
 
-/// `rivulet run`.
-int run_command(const RunArgs& args);
+/// `rivulet run`; with `comm` of several ranks, this rank's part of a distributed run (every rank calls it).
+int run_command(const RunArgs& args, Communicator* comm = nullptr);
 /// `rivulet resume`.
 int resume_command(const ResumeArgs& args);
 /// `rivulet bench`.

@@ -1,14 +1,33 @@
 // The `rivulet` command-line tool: run scenes headless, list scenes and parameters, benchmark.
 #include <cstdio>
 #include <exception>
+#include <memory>
 
 #include <CLI/CLI.hpp>
 
 #include "cli/commands.h"
 #include "simulation.h"
+#ifdef RIVULET_HAVE_MPI
+#include "mpi/mpi_communicator.h"
+#endif
 
 int main(int argc, char** argv) {
     using namespace rivulet::cli;
+    rivulet::Communicator* comm = nullptr;
+#ifdef RIVULET_HAVE_MPI
+    // Under mpirun: one rank of a distributed run. Only rank 0 speaks; what another rank alone finds is
+    // agreed on (rivulet::first_message) and reported by rank 0.
+    rivulet::MpiSession mpi(argc, argv);
+    std::unique_ptr<rivulet::MpiCommunicator> mpi_comm;
+    if (mpi.active()) {
+        mpi_comm = std::make_unique<rivulet::MpiCommunicator>();
+        comm = mpi_comm.get();
+        if (comm->rank() != 0) {
+            if (!std::freopen("/dev/null", "w", stdout) || !std::freopen("/dev/null", "w", stderr)) return kExitFailure;
+        }
+    }
+#endif
+    const bool distributed = comm && comm->size() > 1;
     CLI::App app{"Rivulet: an SPH liquid simulator (2D and 3D). Runs JSON scenes headless and writes ParaView "
                  "(.vtp/.pvd) or CSV frames and a stats table."};
     app.set_version_flag("--version", std::string("rivulet ") + rivulet::version());
@@ -79,13 +98,21 @@ int main(int argc, char** argv) {
         return code == 0 ? kExitOk : kExitBadInput;
     }
     try {
-        if (app.got_subcommand("run")) return run_command(run);
+        if (app.got_subcommand("run")) return run_command(run, comm);
+        if (distributed && !app.got_subcommand("scenes") && !app.got_subcommand("params")) {
+            std::fprintf(stderr, "rivulet: %s is not yet distributed: under mpirun -np N > 1 only `rivulet run` is\n",
+                         app.got_subcommand("resume") ? "resume" : "bench");
+            return kExitBadInput;
+        }
         if (app.got_subcommand("resume")) return resume_command(resume);
         if (app.got_subcommand("bench")) return bench_command(bench);
         if (app.got_subcommand("scenes")) return scenes_command();
         if (app.got_subcommand("params")) return params_command(params_json);
     } catch (const std::exception& e) {
         std::fprintf(stderr, "rivulet: %s\n", e.what());
+#ifdef RIVULET_HAVE_MPI
+        if (distributed) rivulet::MpiSession::abort(kExitFailure);  // the other ranks may be waiting on this one
+#endif
         return kExitFailure;
     }
     return kExitBadInput;

@@ -66,12 +66,31 @@ struct Tally {
     }
 };
 
-void print_summary(const Simulation& sim, const Tally& tally, double wall, const std::string& dir, bool ok) {
+void print_summary(const Simulation& sim, const Tally& tally, double wall, const std::string& dir, bool ok,
+                   Communicator* comm) {
     const double steps = static_cast<double>(tally.steps);
+    const size_t particles = sim.total_fluid_count();
+    if (comm) {
+        // Per step, averaged over the ranks: the time inside communication calls (halo, migration,
+        // reductions, gathers for output, and the waits for slower ranks) and the rest; bytes all ranks sent.
+        const double mine[2] = {comm->seconds, static_cast<double>(comm->bytes_sent)};
+        const std::vector<double> all = comm->all_gather(mine, 2);
+        double exchange = 0.0, bytes = 0.0;
+        for (size_t r = 0; r < all.size(); r += 2) {
+            exchange += all[r];
+            bytes += all[r + 1];
+        }
+        exchange /= comm->size();
+        const double per = tally.steps ? 1e3 / steps : 0.0;
+        std::printf("ranks: %d, %.3f ms per step: compute %.3f ms, communication %.3f ms; %.0f bytes sent per step "
+                    "(all ranks)\n",
+                    comm->size(), wall * per, (wall - exchange) * per, exchange * per,
+                    tally.steps ? bytes / steps : 0.0);
+    }
     std::printf("%s %s steps in %s (%.0f steps/s), %s particles, t = %.4g s, mean dt %.3g s, "
                 "%.2f solver iterations/step, density error avg %.3g%% max %.3g%%; output in %s\n",
                 ok ? "done:" : "stopped:", grouped(tally.steps).c_str(), duration_text(wall).c_str(),
-                wall > 0 ? steps / wall : 0.0, grouped(sim.fluid_count()).c_str(), sim.time(),
+                wall > 0 ? steps / wall : 0.0, grouped(particles).c_str(), sim.time(),
                 tally.steps ? tally.dt_sum / steps : 0.0, tally.steps ? tally.total_iterations / steps : 0.0,
                 tally.frames ? 100.0 * tally.density_error_avg_sum / static_cast<double>(tally.frames) : 0.0,
                 100.0 * tally.density_error_max, dir.c_str());
@@ -115,11 +134,15 @@ Checkpoint make_checkpoint(const Simulation& sim, const OutputDir& out, const Ru
 /// Steps through the output instants from schedule.next_frame to the end time (frame 0: the state as
 /// given), writing a frame at each and a checkpoint at the first at or after each multiple of
 /// checkpoint_every; returns the exit code.
-int simulate(Simulation& sim, OutputDir& out, const RunSetup& run, Schedule schedule) {
+int simulate(Simulation& sim, OutputDir& out, const RunSetup& run, Schedule schedule, Communicator* comm = nullptr) {
     const SimulationDef& def = run.def;
-    const bool progress_on = !run.quiet && isatty(fileno(stderr));
-    ProgressBar progress(progress_on, def.start_time, def.end_time, sim.fluid_count());
+    const bool progress_on = !run.quiet && isatty(fileno(stderr)) && (!comm || comm->rank() == 0);
+    ProgressBar progress(progress_on, def.start_time, def.end_time, sim.total_fluid_count());
     Tally tally;
+    if (comm) {  // the summary's communication share counts from here
+        comm->seconds = 0.0;
+        comm->bytes_sent = 0;
+    }
     const auto began = std::chrono::steady_clock::now();
     auto wall = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - began).count(); };
     try {
@@ -141,7 +164,7 @@ int simulate(Simulation& sim, OutputDir& out, const RunSetup& run, Schedule sche
                     out.write_last_good(sim, tally.frame_iterations(), tally.frame_divergence_iterations());
                     std::fprintf(stderr, "rivulet: kept %zu frame(s) and wrote the last good state (t = %.6g s) as "
                                  "last_good in %s\n", out.frames_written(), sim.time(), run.dir.c_str());
-                    print_summary(sim, tally, wall(), run.dir, false);
+                    print_summary(sim, tally, wall(), run.dir, false, comm);
                     return kExitBlowUp;
                 }
                 tally.steps_taken(sim.step_count() - s0, sim.time() - t0, sim.solver_report());
@@ -164,13 +187,14 @@ int simulate(Simulation& sim, OutputDir& out, const RunSetup& run, Schedule sche
         return kExitFailure;
     }
     progress.finish();
-    print_summary(sim, tally, wall(), run.dir, true);
+    print_summary(sim, tally, wall(), run.dir, true, comm);
     return kExitOk;
 }
 
 }  // namespace
 
-int run_command(const RunArgs& args) {
+int run_command(const RunArgs& args, Communicator* comm) {
+    if (comm && comm->size() <= 1) comm = nullptr;  // one rank: the run in one process
     // 1. The scene, with the command line's overrides (all checked before anything is written).
     RunSetup run;
     std::string path;
@@ -189,6 +213,10 @@ int run_command(const RunArgs& args) {
     run.scene_name = scene_name(path);
     run.threads = args.threads;
     run.quiet = args.quiet;
+    if (comm && args.checkpoint_every > 0) {
+        std::fprintf(stderr, "rivulet: --checkpoint-every is not yet distributed (this run has %d ranks)\n", comm->size());
+        return kExitBadInput;
+    }
 
     // 2. The output directory: creatable and writable, before any simulation work.
     run.dir = args.out.empty() ? (fs::path("out") / run.scene_name).string() : args.out;
@@ -197,7 +225,7 @@ int run_command(const RunArgs& args) {
     const bool existed = fs::exists(dir, ec);
     std::unique_ptr<OutputDir> out;
     try {
-        out = std::make_unique<OutputDir>(dir, parse_frame_format(def.output.format));
+        out = std::make_unique<OutputDir>(dir, parse_frame_format(def.output.format), comm);
     } catch (const IoError& e) {
         std::fprintf(stderr, "rivulet: %s\n", e.what());
         return kExitBadInput;
@@ -207,15 +235,15 @@ int run_command(const RunArgs& args) {
     std::unique_ptr<JobSystem> jobs = make_job_system(args.threads);
     std::unique_ptr<Simulation> sim;
     try {
-        sim = std::make_unique<Simulation>(def, jobs.get());
+        sim = std::make_unique<Simulation>(def, jobs.get(), comm);
     } catch (const SetupError& e) {
         std::fprintf(stderr, "rivulet: %s: %s\n", path.c_str(), e.what());
-        if (!existed) fs::remove(dir, ec);  // only removes it if still empty
+        if (!existed && (!comm || comm->rank() == 0)) fs::remove(dir, ec);  // only removes it if still empty
         return kExitBadInput;
     }
 
     // An earlier run's checkpoint does not belong to this one.
-    fs::remove(checkpoint_file(dir), ec);
+    if (!comm || comm->rank() == 0) fs::remove(checkpoint_file(dir), ec);
     Schedule schedule;
     schedule.checkpoint_every = args.checkpoint_every;
     schedule.next_checkpoint = def.start_time + args.checkpoint_every;
@@ -226,7 +254,7 @@ int run_command(const RunArgs& args) {
         std::fprintf(stderr, "rivulet: %s\n", e.what());
         return kExitFailure;
     }
-    return simulate(*sim, *out, run, schedule);
+    return simulate(*sim, *out, run, schedule, comm);
 }
 
 int resume_command(const ResumeArgs& args) {

@@ -195,6 +195,24 @@ std::string vtp_frame(const FrameData& f) {
     return xml;
 }
 
+std::string pvtp_frame(const FrameData& f, const std::vector<std::string>& pieces) {
+    std::string xml = "<?xml version=\"1.0\"?>\n";
+    xml += "<VTKFile type=\"PPolyData\" version=\"1.0\" byte_order=\"LittleEndian\" header_type=\"UInt64\">\n";
+    xml += "  <PPolyData GhostLevel=\"0\">\n";
+    if (f.velocities || f.densities || f.pressures || f.ids) {
+        xml += "    <PPointData Scalars=\"density\" Vectors=\"velocity\">\n";
+        if (f.densities) xml += "      <PDataArray type=\"Float32\" Name=\"density\" NumberOfComponents=\"1\"/>\n";
+        if (f.pressures) xml += "      <PDataArray type=\"Float32\" Name=\"pressure\" NumberOfComponents=\"1\"/>\n";
+        if (f.velocities) xml += "      <PDataArray type=\"Float32\" Name=\"velocity\" NumberOfComponents=\"3\"/>\n";
+        if (f.ids) xml += "      <PDataArray type=\"UInt32\" Name=\"id\" NumberOfComponents=\"1\"/>\n";
+        xml += "    </PPointData>\n";
+    }
+    xml += "    <PPoints>\n      <PDataArray type=\"Float32\" Name=\"Points\" NumberOfComponents=\"3\"/>\n    </PPoints>\n";
+    for (const std::string& piece : pieces) xml += "    <Piece Source=\"" + piece + "\"/>\n";
+    xml += "  </PPolyData>\n</VTKFile>\n";
+    return xml;
+}
+
 void PvdSeries::add(const std::string& file, double time) { entries_.emplace_back(file, time); }
 
 std::string PvdSeries::text() const {

@@ -41,6 +41,10 @@ std::string csv_frame(const FrameData& frame);
 /// simulated time as field data TimeValue.
 std::string vtp_frame(const FrameData& frame);
 
+/// A parallel VTK PolyData file (.pvtp) over the pieces (.vtp files relative to it) of one frame, declaring
+/// the point data that vtp_frame writes for `frame` (only which arrays it has is read from it).
+std::string pvtp_frame(const FrameData& frame, const std::vector<std::string>& pieces);
+
 /// A ParaView series file (.pvd) listing frame files and their simulated times.
 class PvdSeries {
 public:

@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <regex>
 #include <stdexcept>
+#include <type_traits>
 
 #include "io/atomic_file.h"
 
@@ -20,14 +21,92 @@ FrameFormat parse_frame_format(const std::string& name) {
     throw std::invalid_argument("unknown frame format \"" + name + "\" (expected vtk, csv or none)");
 }
 
-OutputDir::OutputDir(std::string dir, FrameFormat format) : dir_(std::move(dir)), format_(format) {
-    open_dir();
-    std::error_code ec;
-    static const std::regex stale(R"((frame_[0-9]+|last_good)\.(vtp|csv)|probes\.csv)");
-    for (const fs::directory_entry& entry : fs::directory_iterator(dir_, ec))
-        if (entry.is_regular_file() && std::regex_match(entry.path().filename().string(), stale))
-            fs::remove(entry.path(), ec);
+OutputDir::OutputDir(std::string dir, FrameFormat format, Communicator* comm)
+    : dir_(std::move(dir)), format_(format), comm_(comm && comm->size() > 1 ? comm : nullptr) {
+    std::string failure;
+    if (!comm_ || comm_->rank() == 0) {
+        try {
+            open_dir();
+        } catch (const IoError& e) {
+            failure = e.what();
+        }
+        std::error_code ec;
+        static const std::regex stale(R"((frame_[0-9]+|last_good)(_p[0-9]+)?\.(vtp|pvtp|csv)|probes\.csv)");
+        if (failure.empty())
+            for (const fs::directory_entry& entry : fs::directory_iterator(dir_, ec))
+                if (entry.is_regular_file() && std::regex_match(entry.path().filename().string(), stale))
+                    fs::remove(entry.path(), ec);
+    }
+    if (comm_) agree(failure);
+    else if (!failure.empty()) throw IoError(failure);
 }
+
+void OutputDir::agree(const std::string& failure) const {
+    const std::string first = first_message(*comm_, failure);
+    if (!first.empty()) throw IoError(first);
+}
+
+namespace {
+
+// One rank's fluid as bytes for gathering: count, then positions, velocities, densities, pressures, ids.
+std::vector<char> frame_bytes(const Simulation& sim) {
+    const size_t n = sim.fluid_count(), d = static_cast<size_t>(sim.dimension());
+    std::vector<char> out;
+    auto add = [&](const void* p, size_t bytes) {
+        const char* c = static_cast<const char*>(p);
+        out.insert(out.end(), c, c + bytes);
+    };
+    const uint64_t count = n;
+    add(&count, sizeof count);
+    add(sim.positions(), n * d * sizeof(float));
+    add(sim.velocities(), n * d * sizeof(float));
+    add(sim.densities(), n * sizeof(float));
+    add(sim.pressures(), n * sizeof(float));
+    add(sim.ids(), n * sizeof(uint32_t));
+    return out;
+}
+
+// All ranks' fluid on rank 0 (from frame_bytes), in rank order.
+struct GatheredFrame {
+    std::vector<float> x, v, rho, p;
+    std::vector<uint32_t> id;
+    FrameData view(int dimension, double time) const {
+        FrameData f;
+        f.dimension = dimension;
+        f.count = id.size();
+        f.time = time;
+        f.positions = x.data();
+        f.velocities = v.data();
+        f.densities = rho.data();
+        f.pressures = p.data();
+        f.ids = id.data();
+        return f;
+    }
+};
+
+GatheredFrame gathered(const std::vector<std::vector<char>>& parts, size_t d) {
+    GatheredFrame g;
+    for (const std::vector<char>& part : parts) {
+        uint64_t n = 0;
+        std::memcpy(&n, part.data(), sizeof n);
+        const char* c = part.data() + sizeof n;
+        auto take = [&](auto& v, size_t count) {
+            using T = typename std::decay_t<decltype(v)>::value_type;
+            const size_t first = v.size();
+            v.resize(first + count);
+            std::memcpy(v.data() + first, c, count * sizeof(T));
+            c += count * sizeof(T);
+        };
+        take(g.x, n * d);
+        take(g.v, n * d);
+        take(g.rho, n);
+        take(g.p, n);
+        take(g.id, n);
+    }
+    return g;
+}
+
+}  // namespace
 
 OutputDir::OutputDir(std::string dir, FrameFormat format, const OutputProgress& progress,
                      const std::vector<ProbeDef>& probes)
@@ -81,15 +160,74 @@ void OutputDir::open_dir() {
 
 std::string OutputDir::path(const std::string& name) const { return (fs::path(dir_) / name).string(); }
 
-void OutputDir::write_scene(const std::string& scene_json) { write_file_atomic(path("scene.json"), scene_json); }
+void OutputDir::write_scene(const std::string& scene_json) {
+    std::string failure;
+    try {
+        if (!comm_ || comm_->rank() == 0) write_file_atomic(path("scene.json"), scene_json);
+    } catch (const IoError& e) {
+        if (!comm_) throw;
+        failure = e.what();
+    }
+    if (comm_) agree(failure);
+}
 
 void OutputDir::write_boundary(const Simulation& sim) {
-    if (format_ == FrameFormat::vtk) write_file_atomic(path("boundary.vtp"), vtp_frame(boundary_frame(sim)));
-    if (format_ == FrameFormat::csv) write_file_atomic(path("boundary.csv"), csv_frame(boundary_frame(sim)));
+    std::string failure;
+    try {
+        // Every rank holds all boundary particles: rank 0 writes them.
+        if (!comm_ || comm_->rank() == 0) {
+            if (format_ == FrameFormat::vtk) write_file_atomic(path("boundary.vtp"), vtp_frame(boundary_frame(sim)));
+            if (format_ == FrameFormat::csv) write_file_atomic(path("boundary.csv"), csv_frame(boundary_frame(sim)));
+        }
+    } catch (const IoError& e) {
+        if (!comm_) throw;
+        failure = e.what();
+    }
+    if (comm_) agree(failure);
 }
 
 Stats OutputDir::write_state(const Simulation& sim, const std::string& stem, double solver_iterations,
                             double divergence_iterations) {
+    if (comm_) {
+        // The collective parts first (statistics, the gathered CSV frame), then each rank's writes; a failure
+        // on any rank is thrown on all.
+        const Stats stats = sim.stats();
+        const bool root = comm_->rank() == 0;
+        std::vector<std::vector<char>> parts;
+        if (format_ == FrameFormat::csv) parts = comm_->gather(frame_bytes(sim));
+        std::string failure;
+        try {
+            const FrameData frame = fluid_frame(sim);
+            if (format_ == FrameFormat::vtk) {
+                char piece[48];
+                std::snprintf(piece, sizeof piece, "_p%d.vtp", comm_->rank());
+                write_file_atomic(path(stem + piece), vtp_frame(frame));
+                if (root) {
+                    std::vector<std::string> pieces;
+                    for (int r = 0; r < comm_->size(); ++r) {
+                        std::snprintf(piece, sizeof piece, "_p%d.vtp", r);
+                        pieces.push_back(stem + piece);
+                    }
+                    write_file_atomic(path(stem + ".pvtp"), pvtp_frame(frame, pieces));
+                }
+            } else if (format_ == FrameFormat::csv && root) {
+                const GatheredFrame all = gathered(parts, static_cast<size_t>(sim.dimension()));
+                write_file_atomic(path(stem + ".csv"), csv_frame(all.view(sim.dimension(), sim.time())));
+            }
+            if (root) {
+                if (format_ == FrameFormat::vtk) {
+                    series_.add(stem + ".pvtp", frame.time);
+                    write_file_atomic(path("frames.pvd"), series_.text());
+                }
+                stats_.add(stats, solver_iterations, divergence_iterations);
+                write_file_atomic(path("stats.csv"), stats_.text());
+            }
+        } catch (const IoError& e) {
+            failure = e.what();
+        }
+        agree(failure);
+        return stats;
+    }
     const FrameData frame = fluid_frame(sim);
     if (format_ == FrameFormat::vtk) {
         write_file_atomic(path(stem + ".vtp"), vtp_frame(frame));

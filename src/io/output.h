@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "io/formats.h"
+#include "parallel/communicator.h"
 #include "simulation.h"
 
 namespace rivulet {
@@ -40,8 +41,11 @@ class OutputDir {
 public:
     /// Creates `dir` (with parents) if needed and checks that a file can be written there; removes frame
     /// files and the probes table of an earlier run (frame_*.vtp/.csv, last_good.*, probes.csv). Throws
-    /// IoError naming the directory.
-    OutputDir(std::string dir, FrameFormat format);
+    /// IoError naming the directory. With `comm` of several ranks the directory holds one data set of a
+    /// distributed run: rank 0 writes the tables, CSV frames (gathered) and the .pvtp file of each VTK
+    /// frame, whose pieces frame_NNNNN_pR.vtp each rank R writes; every call is then collective and an
+    /// IoError on any rank is thrown on all of them with the same message.
+    OutputDir(std::string dir, FrameFormat format, Communicator* comm = nullptr);
     /// Reopens `dir` to continue a run from a checkpoint: removes the frames from number progress.frames on
     /// and last_good.*, and rewrites frames.pvd, stats.csv and probes.csv (for a scene with `probes`) as
     /// `progress` has them, dropping what was written after the checkpoint. Throws IoError naming the
@@ -72,8 +76,12 @@ private:
     Stats write_state(const Simulation& sim, const std::string& stem, double solver_iterations,
                      double divergence_iterations);
 
+    // The first rank's failure message of a collective write, thrown on every rank.
+    void agree(const std::string& failure) const;
+
     std::string dir_;
     FrameFormat format_;
+    Communicator* comm_ = nullptr;  // several ranks, else null
     PvdSeries series_;
     StatsTable stats_;
     std::unique_ptr<ProbeTable> probes_;  // made at the first frame of a scene with probes

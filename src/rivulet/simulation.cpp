@@ -4,6 +4,7 @@
 #include <cstring>
 #include <limits>
 
+#include "parallel/communicator.h"
 #include "params.h"
 #include "probes.h"
 #include "solvers/pressure_solver.h"
@@ -25,6 +26,8 @@ public:
     virtual double mass() const = 0;
     virtual double support_radius() const = 0;
     virtual size_t fluid_count() const = 0;
+    virtual size_t total_fluid_count() const = 0;
+    virtual Communicator* comm() const = 0;
     virtual size_t boundary_count() const = 0;
     virtual size_t memory_bytes() const = 0;
     virtual const float* positions() const = 0;
@@ -61,6 +64,21 @@ void check_def(const SimulationDef& def) {
     }
 }
 
+// What a run over several ranks cannot do yet, as a SetupError naming the key.
+void check_distributed(const SimulationDef& def, const Communicator* comm) {
+    if (!comm || comm->size() <= 1) return;
+    const std::string ranks = " (this run has " + std::to_string(comm->size()) + " ranks; wcsph with summation density is)";
+    if (def.solver.name != "wcsph")
+        throw SetupError("solver.name \"" + def.solver.name + "\" is not yet distributed: under mpirun -np N > 1 use "
+                         "--set solver.name=wcsph" + ranks);
+    if (def.fluid.density_diffusion > 0.0)
+        throw SetupError("fluid.density_diffusion = " + std::to_string(def.fluid.density_diffusion) +
+                         " (continuity density) is not yet distributed: use 0, summation density" + ranks);
+    if (def.fluid.surface_tension > 0.0)
+        throw SetupError("fluid.surface_tension is not yet distributed: use 0" + ranks);
+    if (!def.probes.empty()) throw SetupError("probes are not yet distributed: remove the scene's probes" + ranks);
+}
+
 template <int D>
 std::unique_ptr<PressureSolver<D>> make_solver(const SolverEntry& e, World<D>& w);
 template <>
@@ -71,7 +89,7 @@ std::unique_ptr<PressureSolver<3>> make_solver<3>(const SolverEntry& e, World<3>
 template <int D>
 class SimulationImplD final : public SimulationImpl {
 public:
-    SimulationImplD(const SimulationDef& def, JobSystem& jobs) : world_(def, jobs) {
+    SimulationImplD(const SimulationDef& def, JobSystem& jobs, Communicator* comm) : world_(def, jobs, comm) {
         solver_ = make_solver<D>(*find_solver(def.solver.name), world_);
     }
     StepResult step(double dt_cap) override { return solver_->step(world_, dt_cap); }
@@ -92,7 +110,12 @@ public:
     double dt() const override { return world_.dt; }
     double mass() const override { return world_.c.mass; }
     double support_radius() const override { return world_.c.H; }
-    size_t fluid_count() const override { return world_.fluid.size(); }
+    size_t fluid_count() const override { return world_.owned_count(); }
+    size_t total_fluid_count() const override {
+        return world_.comm ? static_cast<size_t>(global_sum(*world_.comm, static_cast<double>(world_.owned_count())))
+                           : world_.owned_count();
+    }
+    Communicator* comm() const override { return world_.comm; }
     size_t boundary_count() const override { return world_.boundary.size(); }
     size_t memory_bytes() const override { return world_.memory_bytes() + solver_->memory_bytes(); }
     const float* positions() const override { return reinterpret_cast<const float*>(world_.fluid.x.data()); }
@@ -118,14 +141,15 @@ private:
 
 }  // namespace
 
-Simulation::Simulation(const SimulationDef& def, JobSystem* jobs) {
+Simulation::Simulation(const SimulationDef& def, JobSystem* jobs, Communicator* comm) {
     check_def(def);
+    check_distributed(def, comm);
     if (!jobs) {
         owned_jobs_ = std::make_unique<SerialJobSystem>();
         jobs = owned_jobs_.get();
     }
-    if (def.dimension == 2) impl_ = std::make_unique<SimulationImplD<2>>(def, *jobs);
-    else impl_ = std::make_unique<SimulationImplD<3>>(def, *jobs);
+    if (def.dimension == 2) impl_ = std::make_unique<SimulationImplD<2>>(def, *jobs, comm);
+    else impl_ = std::make_unique<SimulationImplD<3>>(def, *jobs, comm);
 }
 
 Simulation::~Simulation() = default;
@@ -170,6 +194,7 @@ void Simulation::update(const SimulationDef& def) {
     merged.obstacles = cur.obstacles;
     merged.fluid.kernel.support_ratio = cur.fluid.kernel.support_ratio;
     check_def(merged);
+    check_distributed(merged, impl_->comm());
     impl_->update(merged);
 }
 
@@ -182,6 +207,7 @@ double Simulation::last_dt() const { return impl_->dt(); }
 double Simulation::particle_mass() const { return impl_->mass(); }
 double Simulation::support_radius() const { return impl_->support_radius(); }
 size_t Simulation::fluid_count() const { return impl_->fluid_count(); }
+size_t Simulation::total_fluid_count() const { return impl_->total_fluid_count(); }
 size_t Simulation::boundary_count() const { return impl_->boundary_count(); }
 size_t Simulation::memory_bytes() const { return impl_->memory_bytes(); }
 const float* Simulation::positions() const { return impl_->positions(); }
@@ -196,6 +222,7 @@ SolverReport Simulation::solver_report() const { return impl_->report(); }
 std::vector<double> Simulation::probe_values() const { return impl_->probe_values(); }
 
 std::vector<StateBlock> Simulation::save_state() const {
+    if (impl_->comm()) throw SetupError("checkpoints are not yet distributed (a run over several ranks)");
     // Listing the fields takes their addresses without changing them; the bytes are only read here.
     CarriedState carried;
     const_cast<SimulationImpl&>(*impl_).carried_state(carried);
@@ -209,6 +236,7 @@ std::vector<StateBlock> Simulation::save_state() const {
 }
 
 void Simulation::load_state(const std::vector<StateBlock>& blocks) {
+    if (impl_->comm()) throw SetupError("checkpoints are not yet distributed (a run over several ranks)");
     CarriedState carried;
     impl_->carried_state(carried);
     const std::vector<CarriedField>& fields = carried.fields();

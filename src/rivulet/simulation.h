@@ -110,13 +110,17 @@ struct PointerForce {
 UserForce make_pointer_force(const PointerForce& force);
 
 class SimulationImpl;
+class Communicator;
 
 /// A running SPH simulation in 2D or 3D.
 class Simulation {
 public:
     /// Builds the particles from `def`. `jobs` runs parallel loops (serial when null); it must outlive
-    /// the simulation. Throws SetupError naming the problem when `def` is invalid.
-    explicit Simulation(const SimulationDef& def, JobSystem* jobs = nullptr);
+    /// the simulation. Throws SetupError naming the problem when `def` is invalid. With `comm` of several
+    /// ranks (parallel/communicator.h) this object is one rank's part of a distributed run: every call
+    /// below is then collective (all ranks make it, in the same order), the per-particle arrays hold this
+    /// rank's particles and stats() is over all of them; `comm` must outlive the simulation.
+    explicit Simulation(const SimulationDef& def, JobSystem* jobs = nullptr, Communicator* comm = nullptr);
     ~Simulation();
     Simulation(Simulation&&) noexcept;
     Simulation& operator=(Simulation&&) noexcept;
@@ -146,7 +150,8 @@ public:
     double last_dt() const;                ///< Last step (s).
     double particle_mass() const;          ///< Mass of one fluid particle (kg, or kg/m in 2D).
     double support_radius() const;         ///< Kernel support radius H (m).
-    size_t fluid_count() const;            ///< Fluid particles.
+    size_t fluid_count() const;            ///< Fluid particles (this rank's in a distributed run).
+    size_t total_fluid_count() const;      ///< Fluid particles of all ranks.
     size_t boundary_count() const;         ///< Boundary (wall and obstacle) particles.
     size_t memory_bytes() const;           ///< Bytes held for particles, neighbour search and solver state.
 

@@ -6,19 +6,29 @@
 #include <cmath>
 
 #include "boundaries/boundary_akinci2012.h"
+#include "parallel/communicator.h"
+#include "parallel/halo.h"
 #include "world_internal.h"
 
 namespace rivulet {
 
 template <int D>
-World<D>::World(const SimulationDef& d, JobSystem& j) : def(d), jobs(&j) {
+World<D>::World(const SimulationDef& d, JobSystem& j, Communicator* communicator) : def(d), jobs(&j) {
     time = def.start_time;
     build_particles();
+    if (communicator && communicator->size() > 1) {
+        comm = communicator;
+        grid.set_groups(2);  // owned particles, then ghosts
+        halo_ = std::make_unique<Halo<D>>(*comm);
+    }
     configure(def);
     sort_particles();
     compute_density();
     apply_eos();
 }
+
+template <int D>
+World<D>::~World() = default;
 
 template <int D>
 void World<D>::build_particles() {

@@ -2,6 +2,7 @@
 // building blocks every pressure solver shares; internal to the library, whose public API is simulation.h.
 #pragma once
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -87,6 +88,9 @@ struct Constants {
 };
 
 class PressureSolverBase;
+class Communicator;
+template <int D>
+class Halo;
 
 /// Chunk size of all particle loops; fixed so that reductions do not depend on the thread count.
 constexpr size_t kGrain = 512;
@@ -100,8 +104,12 @@ class World {
 public:
     // --- construction, configuration, attributes (world.cpp) ---
     /// Builds the fluid and boundary particles of def, sorts them into cells and computes their density and
-    /// pressure.
-    World(const SimulationDef& def, JobSystem& jobs);
+    /// pressure. With a communicator of several ranks the world holds this rank's subdomain and its halo
+    /// (parallel/halo.h); null or one rank: the whole fluid.
+    World(const SimulationDef& def, JobSystem& jobs, Communicator* comm = nullptr);
+    ~World();
+    World(const World&) = delete;
+    World& operator=(const World&) = delete;
     /// Re-derives constants from def (kernel, EoS, viscosity, mass, boundary volumes).
     void configure(const SimulationDef& def);
     /// Registers a per-particle float attribute that is kept in cell order and carried from step to step
@@ -121,6 +129,30 @@ public:
     /// Called after the carried state was overwritten (Simulation::load_state): the neighbour lists no
     /// longer match the positions.
     void carried_state_loaded() { list_valid_ = false; }
+
+    // --- distributed runs: owned particles and ghosts (parallel/halo.h) ---
+    /// Fluid particles this rank owns: the first owned_count() entries of every fluid array. The ghosts
+    /// (copies of other ranks' particles within one support radius of this rank's subdomain) follow them;
+    /// in one process there are none. Integration, checks and statistics cover the owned particles.
+    size_t owned_count() const { return fluid.size() - ghost_count_; }
+    /// Marks the last n fluid particles as ghosts (the halo, after appending them).
+    void set_ghost_count(size_t n) { ghost_count_ = n; }
+    /// Calls f(array) for every per-particle std::vector carried from step to step (fluid x, v, a, rho,
+    /// p, id and the registered attributes), in a fixed order: what a migrating particle takes along.
+    template <class F>
+    void for_each_particle_array(F&& f) {
+        f(fluid.x);
+        f(fluid.v);
+        f(fluid.a);
+        f(fluid.rho);
+        f(fluid.p);
+        f(fluid.id);
+        for (auto& attr : extra_) f(attr);
+    }
+    /// The old index of each particle in the order made by the last sort_particles().
+    const std::vector<uint32_t>& sort_order() const { return order_; }
+    /// The halo of a distributed run (null in one process).
+    Halo<D>* halo() const { return halo_.get(); }
 
     // --- cell order (world_sort.cpp) ---
     /// Counting-sorts fluid particles into grid cells (keys in parallel, counting serial) and reorders every
@@ -277,6 +309,7 @@ public:
     double time = 0.0;              ///< Simulated time (s).
     uint64_t steps = 0;             ///< Steps taken.
     double dt = 0.0;                ///< Last step (s).
+    Communicator* comm = nullptr;   ///< The ranks of a distributed run (null in one process).
 
 private:
     // --- list visitors (world_neighbors_inl.h) ---
@@ -329,6 +362,8 @@ private:
     void compute_artificial_viscosity_cached(bool from_gradients);
 
     bool wall_density_ = false;  // see use_wall_density()
+    size_t ghost_count_ = 0;     // see owned_count()
+    std::unique_ptr<Halo<D>> halo_;  // made when comm has several ranks
     std::vector<std::vector<float>> extra_;
     std::vector<std::string> extra_names_;  // the name of each attribute (add_attribute)
     // Fluid neighbour lists: one buffer of neighbour indices per kGrain chunk (filled in parallel without

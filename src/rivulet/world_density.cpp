@@ -2,6 +2,8 @@
 // pressure, and the equation of state.
 #include "world.h"
 
+#include "parallel/halo.h"
+
 #include <algorithm>
 #include <cmath>
 #include <cstring>
@@ -43,6 +45,7 @@ void World<D>::compute_boundary_density() {
                          boundary.hydrostatic_offset[b]);
         }
     });
+    if (halo_) halo_->after_boundary_density(*this);
 }
 
 // The kernel part of the density pass for the pairs (i, index[k]), k in [k0, k1), four at a time:
@@ -228,6 +231,7 @@ void World<D>::compute_density(bool cache_gradient_factors) {
         }
     });
     list_valid_ = true;
+    if (halo_) halo_->after_density(*this);
 }
 
 template <int D>

@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "free_surface_depth.h"
+#include "parallel/communicator.h"
 #include "world_internal.h"
 
 namespace rivulet {
@@ -18,24 +19,34 @@ size_t bytes_of(const std::vector<T>& v) { return v.capacity() * sizeof(T); }
 
 template <int D>
 std::string World<D>::check_accelerations() const {
-    for (size_t i = 0; i < fluid.size(); ++i)
+    std::string cause;
+    for (size_t i = 0; i < owned_count() && cause.empty(); ++i)
         for (int a = 0; a < D; ++a)
-            if (!std::isfinite(fluid.a[i][a])) return "non-finite acceleration (NaN or Inf) at particle " + std::to_string(fluid.id[i]);
-    return "";
+            if (!std::isfinite(fluid.a[i][a])) {
+                cause = "non-finite acceleration (NaN or Inf) at particle " + std::to_string(fluid.id[i]);
+                break;
+            }
+    return comm ? first_message(*comm, cause) : cause;
 }
 
 template <int D>
 std::string World<D>::check_positions() const {
     const int layers = boundary_layers(def.fluid.kernel.support_ratio);
     const float slack = static_cast<float>(layers) * c.spacing;
-    for (size_t i = 0; i < fluid.size(); ++i)
+    std::string cause;
+    for (size_t i = 0; i < owned_count() && cause.empty(); ++i)
         for (int a = 0; a < D; ++a) {
             const float x = fluid.x[i][a];
-            if (!std::isfinite(x)) return "non-finite position at particle " + std::to_string(fluid.id[i]);
-            if (x < c.lower[a] - slack || x > c.upper[a] + slack)
-                return "particle " + std::to_string(fluid.id[i]) + " went through the walls of the domain";
+            if (!std::isfinite(x)) {
+                cause = "non-finite position at particle " + std::to_string(fluid.id[i]);
+                break;
+            }
+            if (x < c.lower[a] - slack || x > c.upper[a] + slack) {
+                cause = "particle " + std::to_string(fluid.id[i]) + " went through the walls of the domain";
+                break;
+            }
         }
-    return "";
+    return comm ? first_message(*comm, cause) : cause;
 }
 
 template <int D>
@@ -43,10 +54,11 @@ Stats World<D>::stats() const {
     struct Partial {
         double err_sum = 0, err_max = 0, ke = 0, pe = 0, v2max = 0, mom[3] = {0, 0, 0};
     };
-    const size_t chunks = chunk_count(fluid.size(), kGrain);
+    const size_t owned = owned_count();
+    const size_t chunks = chunk_count(owned, kGrain);
     std::vector<Partial> part(chunks);
     const double m = c.mass, rho0 = c.rest_density;
-    parallel_for(*jobs, fluid.size(), kGrain, [&](size_t b, size_t e) {
+    parallel_for(*jobs, owned, kGrain, [&](size_t b, size_t e) {
         Partial p;
         for (size_t i = b; i < e; ++i) {
             const double err = std::max(0.0, fluid.rho[i] / rho0 - 1.0);
@@ -68,7 +80,7 @@ Stats World<D>::stats() const {
     s.time = time;
     s.step = steps;
     s.dt = dt;
-    s.particles = fluid.size();
+    s.particles = owned;
     double err_sum = 0.0, v2max = 0.0;
     for (const Partial& p : part) {
         err_sum += p.err_sum;
@@ -78,7 +90,23 @@ Stats World<D>::stats() const {
         v2max = std::max(v2max, p.v2max);
         for (int a = 0; a < 3; ++a) s.momentum[a] += p.mom[a];
     }
-    s.density_error_avg = fluid.size() ? err_sum / static_cast<double>(fluid.size()) : 0.0;
+    if (comm) {
+        // Every rank's partial results, combined in rank order: the same numbers on every rank.
+        const double mine[9] = {static_cast<double>(owned), err_sum, s.density_error_max, s.kinetic_energy,
+                                s.potential_energy, v2max, s.momentum[0], s.momentum[1], s.momentum[2]};
+        const std::vector<double> all = comm->all_gather(mine, 9);
+        double sums[9] = {0, 0, 0, 0, 0, 0, 0, 0, 0};
+        for (size_t r = 0; r < all.size(); r += 9)
+            for (int k = 0; k < 9; ++k) sums[k] = (k == 2 || k == 5) ? std::max(sums[k], all[r + k]) : sums[k] + all[r + k];
+        s.particles = static_cast<size_t>(sums[0]);
+        err_sum = sums[1];
+        s.density_error_max = sums[2];
+        s.kinetic_energy = sums[3];
+        s.potential_energy = sums[4];
+        v2max = sums[5];
+        for (int a = 0; a < 3; ++a) s.momentum[a] = sums[6 + a];
+    }
+    s.density_error_avg = s.particles ? err_sum / static_cast<double>(s.particles) : 0.0;
     s.max_speed = std::sqrt(v2max);
     return s;
 }
@@ -90,15 +118,15 @@ void World<D>::compute_field(Field field, float* out) const {
     if (field == Field::dynamic_pressure) {
         // p_i - rho0 |g| depth_i, depth below the free surface of the liquid above (free_surface_depth.h).
         const float g = length(c.gravity);
-        if (g > 0.0f && fluid.size() > 0) {
-            free_surface_depths<D>(fluid.x.data(), fluid.size(), c.gravity * (-1.0f / g), c.spacing, out);
-            for (size_t i = 0; i < fluid.size(); ++i) out[i] = fluid.p[i] - rho0 * g * out[i];
+        if (g > 0.0f && owned_count() > 0) {
+            free_surface_depths<D>(fluid.x.data(), owned_count(), c.gravity * (-1.0f / g), c.spacing, out);
+            for (size_t i = 0; i < owned_count(); ++i) out[i] = fluid.p[i] - rho0 * g * out[i];
         } else {
-            std::copy(fluid.p.begin(), fluid.p.end(), out);
+            std::copy(fluid.p.begin(), fluid.p.begin() + static_cast<std::ptrdiff_t>(owned_count()), out);
         }
         return;
     }
-    parallel_for(*jobs, fluid.size(), kGrain, [&](size_t b, size_t e) {
+    parallel_for(*jobs, owned_count(), kGrain, [&](size_t b, size_t e) {
         for (size_t i = b; i < e; ++i) {
             switch (field) {
                 case Field::density: out[i] = fluid.rho[i]; break;

@@ -1,6 +1,8 @@
 // World<D>: the counting sort of the fluid particles into cell order, with every attribute.
 #include "world.h"
 
+#include "parallel/halo.h"
+
 #include <algorithm>
 #include <cstring>
 
@@ -68,13 +70,17 @@ void gather_through(JobSystem& jobs, const std::vector<void*>& attrs, size_t n, 
 template <int D>
 void World<D>::sort_particles() {
     list_valid_ = false;
+    if (halo_) halo_->before_sort(*this);
     // Cell keys in parallel (the arithmetic of the sort) into the scratch array's bytes, then the serial
     // counting sort; then every attribute through the same scratch array.
     const size_t n = fluid.size();
     scratch_.resize(n);
     float* keys = reinterpret_cast<float*>(scratch_.data());
+    // Ghosts sort into the grid's second group, after the owned particles (UniformGrid::set_groups).
+    const size_t owned = owned_count();
+    const uint32_t ghost_key = static_cast<uint32_t>(grid.cell_count());
     parallel_for(*jobs, n, 4 * kGrain, [&](size_t b, size_t e) {
-        for (size_t i = b; i < e; ++i) keys[i] = float_bits(grid.cell_of(fluid.x[i]));
+        for (size_t i = b; i < e; ++i) keys[i] = float_bits(grid.cell_of(fluid.x[i]) + (i < owned ? 0u : ghost_key));
     });
     grid.sort_by_keys(n, [&](size_t i) { return from_float_bits<uint32_t>(keys[i]); }, order_);
     gather(*jobs, fluid.x, order_, scratch_);
@@ -83,6 +89,7 @@ void World<D>::sort_particles() {
     std::vector<void*> attrs = {fluid.rho.data(), fluid.p.data(), fluid.id.data()};
     for (auto& attr : extra_) attrs.push_back(attr.data());
     gather_through(*jobs, attrs, n, order_, scratch_);
+    if (halo_) halo_->after_sort(*this);
 }
 
 template class World<2>;

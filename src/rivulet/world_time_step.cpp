@@ -5,15 +5,16 @@
 #include <atomic>
 #include <cmath>
 
+#include "parallel/communicator.h"
 #include "world_internal.h"
 
 namespace rivulet {
 
 template <int D>
 void World<D>::max_speed_and_acceleration(float& vmax, float& amax) const {
-    const size_t chunks = chunk_count(fluid.size(), kGrain);
+    const size_t chunks = chunk_count(owned_count(), kGrain);
     std::vector<float> v2(chunks, 0.0f), a2(chunks, 0.0f);
-    parallel_for(*jobs, fluid.size(), kGrain, [&](size_t b, size_t e) {
+    parallel_for(*jobs, owned_count(), kGrain, [&](size_t b, size_t e) {
         float mv = 0.0f, ma = 0.0f;
         for (size_t i = b; i < e; ++i) {
             mv = std::max(mv, length_squared(fluid.v[i]));
@@ -26,6 +27,14 @@ void World<D>::max_speed_and_acceleration(float& vmax, float& amax) const {
     for (size_t k = 0; k < chunks; ++k) {
         mv = std::max(mv, v2[k]);
         ma = std::max(ma, a2[k]);
+    }
+    if (comm) {  // the largest over all ranks
+        const double mine[2] = {mv, ma};
+        const std::vector<double> all = comm->all_gather(mine, 2);
+        for (size_t r = 0; r < all.size(); r += 2) {
+            mv = std::max(mv, static_cast<float>(all[r]));
+            ma = std::max(ma, static_cast<float>(all[r + 1]));
+        }
     }
     vmax = std::sqrt(mv);
     amax = std::sqrt(ma);
@@ -50,7 +59,7 @@ bool World<D>::kick_drift(float step) {
     const float slack = static_cast<float>(boundary_layers(def.fluid.kernel.support_ratio)) * c.spacing;
     const Vec<D> lo = c.lower - Vec<D>::splat(slack), hi = c.upper + Vec<D>::splat(slack);
     std::atomic<bool> inside{true};
-    parallel_for(*jobs, fluid.size(), 4 * kGrain, [&](size_t b, size_t e) {
+    parallel_for(*jobs, owned_count(), 4 * kGrain, [&](size_t b, size_t e) {
         bool ok = true;
         for (size_t i = b; i < e; ++i) {
             fluid.v[i] += fluid.a[i] * step;
@@ -62,6 +71,7 @@ bool World<D>::kick_drift(float step) {
         }
         if (!ok) inside.store(false, std::memory_order_relaxed);
     });
+    if (comm) return global_min(*comm, inside.load(std::memory_order_relaxed) ? 1.0 : 0.0) > 0.0;  // all ranks' verdict
     return inside.load(std::memory_order_relaxed);
 }
 
@@ -69,7 +79,7 @@ template <int D>
 void World<D>::undo_kick_drift(float step) {
     list_valid_ = false;
     const bool xsph = c.xsph > 0.0f && xsph_dv.size() == fluid.size();
-    parallel_for(*jobs, fluid.size(), 4 * kGrain, [&](size_t b, size_t e) {
+    parallel_for(*jobs, owned_count(), 4 * kGrain, [&](size_t b, size_t e) {
         for (size_t i = b; i < e; ++i) {
             Vec<D> move = fluid.v[i];
             if (xsph) move += xsph_dv[i];

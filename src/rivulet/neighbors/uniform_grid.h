@@ -27,7 +27,8 @@ namespace rivulet {
 /// UniformGrid::neighbor_ranges() gathers them (at most one per row of three cells).
 template <int D>
 struct NeighborRanges {
-    static constexpr int kMaxRanges = D == 3 ? 9 : 3;  ///< Rows of three cells in a neighbourhood.
+    /// Rows of three cells in a neighbourhood, in each of the grid's two groups (UniformGrid::set_groups).
+    static constexpr int kMaxRanges = 2 * (D == 3 ? 9 : 3);
     uint32_t cell = ~0u;  ///< The cell whose neighbourhood they cover (~0u: none yet).
     int count = 0;        ///< Number of ranges.
     uint32_t candidates = 0;  ///< Particles in all the ranges together.
@@ -55,11 +56,20 @@ public:
             dims_[a] = std::max(1, static_cast<int>(std::ceil((upper[a] - lower[a]) * inv_cell_)));
             cells *= static_cast<size_t>(dims_[a]);
         }
-        cell_start_.assign(cells + 1, 0);
+        cells_ = cells;
+        cell_start_.assign(groups_ * cells + 1, 0);
+    }
+
+    /// Sorts particles in `groups` (1 or 2) groups: keys cell_of(x) for the first group, cell_count() +
+    /// cell_of(x) for the second, which then follows the first in the sorted order, and queries visit both
+    /// (a distributed run's owned particles, then its ghosts). One group by default.
+    void set_groups(int groups) {
+        groups_ = static_cast<size_t>(groups);
+        cell_start_.assign(groups_ * cells_ + 1, 0);
     }
 
     /// Number of cells.
-    size_t cell_count() const { return cell_start_.size() - 1; }
+    size_t cell_count() const { return cells_; }
     /// Cells along an axis.
     int dim(int axis) const { return dims_[axis]; }
     /// Cell edge length (m).
@@ -120,6 +130,7 @@ public:
                 const size_t row = static_cast<size_t>(y) * dims_[0];
                 const uint32_t b = cell_start_[row + x0], e = cell_start_[row + x1 + 1];
                 if (b < e) f(b, e);
+                if (groups_ > 1) second_group(row + x0, row + x1 + 1, f);
             }
         } else {
             for (int z = std::max(c[2] - 1, 0); z <= std::min(c[2] + 1, dims_[2] - 1); ++z) {
@@ -127,6 +138,7 @@ public:
                     const size_t row = (static_cast<size_t>(z) * dims_[1] + y) * dims_[0];
                     const uint32_t b = cell_start_[row + x0], e = cell_start_[row + x1 + 1];
                     if (b < e) f(b, e);
+                    if (groups_ > 1) second_group(row + x0, row + x1 + 1, f);
                 }
             }
         }
@@ -156,11 +168,21 @@ public:
     }
 
 private:
+    // The second group's range of the cells [c0, c1) of one row.
+    template <class F>
+    void second_group(size_t c0, size_t c1, F& f) const {
+        const uint32_t b = cell_start_[cells_ + c0], e = cell_start_[cells_ + c1];
+        if (b < e) f(b, e);
+    }
+
     Vec<D> origin_{};
+    size_t cells_ = 0;   // cells of one group
+    size_t groups_ = 1;  // see set_groups
     float cell_size_ = 1.0f;
     float inv_cell_ = 1.0f;
     int dims_[D] = {};
-    std::vector<uint32_t> cell_start_;  // cell c holds sorted particles [cell_start_[c], cell_start_[c+1])
+    // cell c of group g holds sorted particles [cell_start_[g cells_ + c], cell_start_[g cells_ + c + 1])
+    std::vector<uint32_t> cell_start_;
 };
 
 }  // namespace rivulet

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <cstdio>
 
+#include "parallel/communicator.h"
+
 namespace rivulet {
 
 template <int D>
@@ -17,9 +19,25 @@ StepResult step_failure(const World<D>& world, const std::string& cause) {
     return r;
 }
 
+namespace {
+
+// A distributed run's particle count, compression sum and largest compression over all ranks, in rank order.
+void combine_ranks(Communicator& comm, double& count, double& sum, double& maximum) {
+    const double mine[3] = {count, sum, maximum};
+    const std::vector<double> all = comm.all_gather(mine, 3);
+    count = sum = 0.0;
+    for (size_t r = 0; r < all.size(); r += 3) {
+        count += all[r];
+        sum += all[r + 1];
+        maximum = std::max(maximum, all[r + 2]);
+    }
+}
+
+}  // namespace
+
 template <int D>
 void density_error(const World<D>& world, double& average, double& maximum) {
-    const size_t n = world.fluid.size();
+    const size_t n = world.owned_count();
     const size_t chunks = chunk_count(n, kGrain);
     std::vector<double> sum(chunks, 0.0), mx(chunks, 0.0);
     const double inv_rho0 = 1.0 / world.c.rest_density;
@@ -38,7 +56,9 @@ void density_error(const World<D>& world, double& average, double& maximum) {
         s += sum[k];
         m = std::max(m, mx[k]);
     }
-    average = n ? s / static_cast<double>(n) : 0.0;
+    double count = static_cast<double>(n);
+    if (world.comm) combine_ranks(*world.comm, count, s, m);
+    average = count > 0.0 ? s / count : 0.0;
     maximum = m;
 }
 
@@ -87,7 +107,7 @@ std::string density_blowup_and_allowed_dt(const World<D>& world, double signal_s
         double sum = 0.0, max = 0.0;
         float v2 = 0.0f, a2 = 0.0f;
     };
-    const size_t n = world.fluid.size();
+    const size_t n = world.owned_count();
     std::vector<Partial> part(chunk_count(n, kGrain));
     const double inv_rho0 = 1.0 / world.c.rest_density;
     parallel_for(*world.jobs, n, kGrain, [&](size_t b, size_t e) {
@@ -108,7 +128,17 @@ std::string density_blowup_and_allowed_dt(const World<D>& world, double signal_s
         all.v2 = std::max(all.v2, p.v2);
         all.a2 = std::max(all.a2, p.a2);
     }
-    average = n ? all.sum / static_cast<double>(n) : 0.0;
+    double count = static_cast<double>(n);
+    if (world.comm) {
+        combine_ranks(*world.comm, count, all.sum, all.max);
+        const double mine[2] = {all.v2, all.a2};
+        const std::vector<double> both = world.comm->all_gather(mine, 2);
+        for (size_t r = 0; r < both.size(); r += 2) {
+            all.v2 = std::max(all.v2, static_cast<float>(both[r]));
+            all.a2 = std::max(all.a2, static_cast<float>(both[r + 1]));
+        }
+    }
+    average = count > 0.0 ? all.sum / count : 0.0;
     largest = all.max;
     dt = dt_for(world, signal_speed, std::sqrt(all.v2), std::sqrt(all.a2));
     return blowup_cause(world, all.max);

@@ -1,0 +1,75 @@
+// The halo of a distributed run: each rank owns the fluid particles inside its subdomain (an RCB box,
+// parallel/rcb_berger1987.h) and holds, after them, ghost copies of the other ranks' particles within one
+// support radius H of it: every neighbour its own particles have. The World calls the hooks at the start
+// and end of its passes, so a solver's step is the same code in one process and on many ranks:
+//
+//   sort_particles()            before: ghosts dropped, particles that left the subdomain migrate to their
+//                               new owner with all their per-particle state (World::for_each_particle_array),
+//                               rebalance when the counts drift apart, ghosts received (x, v, rho, p, ...);
+//                               after: the ghost lists follow the new cell order
+//   compute_density()           after: the ghosts' densities from their owners (p then follows from the EoS)
+//   compute_boundary_density()  after: the walls' pressure terms near the subdomain from the ranks whose
+//                               subdomain holds each wall particle (only they see all its fluid neighbours)
+//
+// Boundary particles are static and built from the scene on every rank, so each rank holds all of them and
+// computes its own subdomain's; the exchange lists are made once per partition.
+#pragma once
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+#include "parallel/communicator.h"
+#include "parallel/rcb_berger1987.h"
+
+namespace rivulet {
+
+template <int D>
+class World;
+
+/// A rank's share of the particles is rebalanced (a new RCB partition) when the largest rank's count
+/// exceeds the mean by this factor (docs/scaling.md).
+constexpr double kRebalanceImbalance = 1.10;
+
+/// What the halo did and sent, for measurements.
+struct HaloCounters {
+    uint64_t migrated = 0;     ///< Particles this rank sent to a new owner.
+    uint64_t ghosts = 0;       ///< Ghosts this rank received, summed over steps.
+    uint64_t rebalances = 0;   ///< New partitions after the first.
+    double seconds = 0.0;      ///< Wall time in the hooks (s), packing and communication.
+};
+
+/// Migration and ghost exchange of one rank's World<D>.
+template <int D>
+class Halo {
+public:
+    /// A halo over `comm`'s ranks; the first sort_particles() partitions the fluid.
+    explicit Halo(Communicator& comm) : comm_(comm) {}
+    /// Drops the ghosts, migrates, rebalances if needed and appends the new ghosts.
+    void before_sort(World<D>& w);
+    /// Maps the exchange lists through the new order.
+    void after_sort(World<D>& w);
+    /// The ghosts' densities.
+    void after_density(World<D>& w);
+    /// The boundary particles' pressure terms near this subdomain.
+    void after_boundary_density(World<D>& w);
+    /// The partition in force.
+    const RcbPartition<D>& partition() const { return rcb_; }
+    /// Counters since the start.
+    const HaloCounters& counters() const { return counters_; }
+
+private:
+    void migrate(World<D>& w);
+    void repartition(World<D>& w);
+    void send_ghosts(World<D>& w);
+    float reach(const World<D>& w) const;
+
+    Communicator& comm_;
+    bool partitioned_ = false;
+    RcbPartition<D> rcb_;
+    HaloCounters counters_;
+    std::vector<std::vector<uint32_t>> send_;  // per rank: local indices of the owned particles sent as ghosts
+    std::vector<std::vector<uint32_t>> recv_;  // per rank: local indices of the ghosts received from it
+    std::vector<std::vector<uint32_t>> send_boundary_, recv_boundary_;  // boundary indices, per rank
+};
+
+}  // namespace rivulet
