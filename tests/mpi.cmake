@@ -1,0 +1,20 @@
+# Distributed runs (only with RIVULET_MPI): the GoogleTest binary rivulet_mpi_tests under mpirun with 1, 2,
+# 3 and 4 ranks, and the command line under mpirun (one data set in .pvtp frames, bad input reported once).
+# The machine may have fewer cores than ranks (--oversubscribe) and run as root (--allow-run-as-root).
+if(RIVULET_MPI)
+  find_program(MPIRUN_EXECUTABLE NAMES mpirun mpiexec REQUIRED)
+  set(RIVULET_MPIRUN ${MPIRUN_EXECUTABLE} --allow-run-as-root --oversubscribe)
+  add_executable(rivulet_mpi_tests ${CMAKE_CURRENT_SOURCE_DIR}/mpi/mpi_main.cpp ${CMAKE_CURRENT_SOURCE_DIR}/mpi/test_distributed.cpp)
+  target_link_libraries(rivulet_mpi_tests PRIVATE rivulet_mpi rivulet_io rivulet GTest::gtest)
+  foreach(np 1 2 3 4)
+    add_test(NAME mpi.np${np} COMMAND ${RIVULET_MPIRUN} -np ${np} $<TARGET_FILE:rivulet_mpi_tests>)
+    set_tests_properties(mpi.np${np} PROPERTIES TIMEOUT 300 PROCESSORS 2)
+  endforeach()
+  add_test(NAME mpi.cli.pvtp
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mpi/pvtp_frame.sh "${MPIRUN_EXECUTABLE} --allow-run-as-root --oversubscribe" $<TARGET_FILE:rivulet_cli>
+                   ${CMAKE_CURRENT_SOURCE_DIR}/mpi/read_pvtp.py ${CMAKE_CURRENT_BINARY_DIR}/mpi_pvtp)
+  add_test(NAME mpi.cli.bad_scene
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mpi/bad_scene.sh "${MPIRUN_EXECUTABLE} --allow-run-as-root --oversubscribe" $<TARGET_FILE:rivulet_cli>
+                   ${CMAKE_CURRENT_SOURCE_DIR}/cli/bad_scenes/negative_spacing.json ${CMAKE_CURRENT_BINARY_DIR}/mpi_bad)
+  set_tests_properties(mpi.cli.pvtp mpi.cli.bad_scene PROPERTIES TIMEOUT 120 PROCESSORS 2)
+endif()

@@ -1,0 +1,218 @@
+// Distributed runs against the run in one process: the halo gives every particle its whole neighbour set,
+// migration loses and duplicates no particle, and WCSPH follows the single-process run to round-off.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <map>
+#include <set>
+#include <vector>
+
+#include "mpi/mpi_communicator.h"
+#include "parallel/halo.h"
+#include "scene/scene.h"
+#include "simulation.h"
+#include "solvers/pressure_solver.h"
+#include "world.h"
+
+namespace rivulet {
+namespace {
+
+// A shipped scene made small and weakly compressible.
+SimulationDef scene(const char* name, double spacing) {
+    return load_scene(find_scene(name), {"solver.name=wcsph", "particle_spacing=" + std::to_string(spacing)});
+}
+
+// Every rank's (id, position) of its owned particles, on every rank.
+template <int D>
+std::map<uint32_t, Vec<D>> all_positions(Communicator& comm, const World<D>& w) {
+    std::vector<char> mine(w.owned_count() * (4 + sizeof(Vec<D>)));
+    for (size_t i = 0; i < w.owned_count(); ++i) {
+        std::memcpy(&mine[i * (4 + sizeof(Vec<D>))], &w.fluid.id[i], 4);
+        std::memcpy(&mine[i * (4 + sizeof(Vec<D>)) + 4], &w.fluid.x[i], sizeof(Vec<D>));
+    }
+    std::vector<char> all;
+    for (const std::vector<char>& part : comm.gather(mine)) all.insert(all.end(), part.begin(), part.end());
+    comm.broadcast(all, 0);
+    std::map<uint32_t, Vec<D>> out;
+    const size_t record = 4 + sizeof(Vec<D>);
+    for (size_t k = 0; k < all.size() / record; ++k) {
+        uint32_t id;
+        Vec<D> x;
+        std::memcpy(&id, &all[k * record], 4);
+        std::memcpy(&x, &all[k * record + 4], sizeof(Vec<D>));
+        EXPECT_TRUE(out.emplace(id, x).second) << "particle " << id << " is owned by two ranks";
+    }
+    return out;
+}
+
+template <int D>
+void expect_neighbour_sets_equal(const char* name, double spacing) {
+    MpiCommunicator comm;
+    SerialJobSystem jobs;
+    const SimulationDef def = scene(name, spacing);
+    World<D> w(def, jobs, &comm);
+    std::unique_ptr<PressureSolver<D>> solver;
+    if constexpr (D == 2) solver = find_solver("wcsph")->make2(w);
+    else solver = find_solver("wcsph")->make3(w);
+    for (int s = 0; s < 30; ++s) ASSERT_TRUE(solver->step(w, 1e9).ok);
+    w.sort_particles();  // migration and a fresh halo for the present positions
+    const std::map<uint32_t, Vec<D>> all = all_positions(comm, w);
+    const size_t total = static_cast<size_t>(global_sum(comm, static_cast<double>(w.owned_count())));
+    ASSERT_EQ(all.size(), total);
+    const float H2 = w.c.H * w.c.H;
+    size_t checked = 0, with_ghosts = 0;
+    for (size_t i = 0; i < w.owned_count(); ++i) {
+        const Vec<D> xi = w.fluid.x[i];
+        std::set<uint32_t> local, reference;
+        bool ghost = false;
+        w.for_each_fluid_neighbor(xi, [&](uint32_t j, const Vec<D>&, float) {
+            local.insert(w.fluid.id[j]);
+            ghost = ghost || j >= w.owned_count();
+        });
+        // The single-process neighbour test (the grid query's arithmetic) over every particle of the run.
+        for (const auto& [id, xj] : all)
+            if (length_squared(xi - xj) < H2) reference.insert(id);
+        ASSERT_EQ(local, reference) << "particle " << w.fluid.id[i] << " on rank " << comm.rank();
+        ++checked;
+        with_ghosts += ghost;
+    }
+    EXPECT_EQ(static_cast<size_t>(global_sum(comm, static_cast<double>(checked))), total);
+    // With several ranks the halo is used: particles along the cuts have ghost neighbours.
+    if (comm.size() > 1) EXPECT_GT(global_sum(comm, static_cast<double>(with_ghosts)), 0.0);
+}
+
+TEST(Distributed, NeighbourSetsWithHaloEqualTheSingleProcessSearch2D) { expect_neighbour_sets_equal<2>("dam_break_2d", 0.008); }
+TEST(Distributed, NeighbourSetsWithHaloEqualTheSingleProcessSearch3D) { expect_neighbour_sets_equal<3>("dam_break_3d", 0.04); }
+
+TEST(Distributed, NoParticleLostOrDuplicatedWhileTheLiquidCrossesSubdomains) {
+    // A slab of liquid thrown at 3 m/s along a closed 2D channel without gravity bounces between its end
+    // walls, crossing the cuts between the ranks' subdomains again and again.
+    MpiCommunicator comm;
+    SerialJobSystem jobs;
+    SimulationDef def = load_scene(find_scene("dam_break_2d"),
+                                   {"solver.name=wcsph", "particle_spacing=0.01", "gravity=[0,0]",
+                                    "domain.max=[0.3,0.08]", "fluid_blocks.0.min=[0.01,0.01]",
+                                    "fluid_blocks.0.max=[0.11,0.07]", "fluid_blocks.0.velocity=[3,0]",
+                                    "fluid.eos.speed_of_sound=30", "fluid.viscosity.alpha=0.02"});
+    World<2> w(def, jobs, &comm);
+    std::unique_ptr<PressureSolver<2>> solver = find_solver("wcsph")->make2(w);
+    const size_t total = static_cast<size_t>(global_sum(comm, static_cast<double>(w.owned_count())));
+    std::map<uint32_t, int> owner;  // on rank 0: each particle's rank at the last check
+    std::vector<int> changes;
+    for (int check = 0; check <= 80; ++check) {
+        for (int s = 0; s < 50 && check > 0; ++s) ASSERT_TRUE(solver->step(w, 1e9).ok);
+        std::vector<char> ids(w.owned_count() * 4);
+        std::memcpy(ids.data(), w.fluid.id.data(), ids.size());
+        const std::vector<std::vector<char>> parts = comm.gather(ids);
+        if (comm.rank() != 0) continue;
+        std::vector<int> seen(total, 0);
+        for (size_t r = 0; r < parts.size(); ++r)
+            for (size_t k = 0; k < parts[r].size() / 4; ++k) {
+                uint32_t id;
+                std::memcpy(&id, &parts[r][4 * k], 4);
+                ASSERT_LT(id, total);
+                ++seen[id];
+                if (changes.empty()) changes.assign(total, 0);
+                if (owner.count(id) && owner[id] != static_cast<int>(r)) ++changes[id];
+                owner[id] = static_cast<int>(r);
+            }
+        for (size_t id = 0; id < total; ++id) ASSERT_EQ(seen[id], 1) << "particle " << id << " at check " << check;
+    }
+    if (comm.size() > 1) {
+        // The liquid crossed the subdomain boundaries several times: at least three migrations per particle
+        // (a particle that crosses a cut and comes back between two checks migrated twice).
+        const double migrated = global_sum(comm, static_cast<double>(w.halo()->counters().migrated));
+        EXPECT_GT(migrated, 3.0 * static_cast<double>(total));
+        if (comm.rank() == 0)
+            std::printf("%d ranks: %.0f migrations of %zu particles over %.3g s; %zu changed rank 3 times or more "
+                        "between checks\n", comm.size(), migrated, total, w.time,
+                        static_cast<size_t>(std::count_if(changes.begin(), changes.end(), [](int c) { return c >= 3; })));
+    }
+}
+
+// WCSPH over its first 50 steps on all ranks against the same run in one process (on every rank), by id.
+void expect_wcsph_follows_single_process(const char* name, double spacing) {
+    MpiCommunicator comm;
+    SerialJobSystem jobs;
+    const SimulationDef def = scene(name, spacing);
+    Simulation distributed(def, &jobs, &comm), single(def, &jobs);
+    for (int s = 0; s < 50; ++s) {
+        ASSERT_TRUE(distributed.step().ok);
+        ASSERT_TRUE(single.step().ok);
+    }
+    const int d = distributed.dimension();
+    ASSERT_EQ(distributed.total_fluid_count(), single.fluid_count());
+    const size_t n = distributed.fluid_count();
+    std::vector<char> mine;
+    auto add = [&](const void* p, size_t bytes) { mine.insert(mine.end(), static_cast<const char*>(p), static_cast<const char*>(p) + bytes); };
+    for (size_t i = 0; i < n; ++i) {
+        add(distributed.ids() + i, 4);
+        add(distributed.positions() + i * d, 4 * d);
+        add(distributed.velocities() + i * d, 4 * d);
+        add(distributed.densities() + i, 4);
+    }
+    const std::vector<std::vector<char>> parts = comm.gather(mine);
+    if (comm.rank() != 0) return;
+    std::vector<size_t> at(single.fluid_count());
+    for (size_t i = 0; i < single.fluid_count(); ++i) at[single.ids()[i]] = i;
+    const size_t record = 4 + 8 * d + 4;
+    // The distributed run sums the same pairs in another order (ghosts sort after the owned particles of a
+    // cell), so each sum differs in its last bits (float32: 6e-8 relative), and WCSPH's stiff equation of
+    // state amplifies a density difference by c0^2 / (rho0 spacing) in the acceleration; over 50 steps the
+    // dam breaks here stay below 1e-4 of a spacing, of c0 and of rho0 (5 to 20 times their largest
+    // differences), while any missing neighbour would show at the 1e-2 level of rho0 at once.
+    const double c0 = def.fluid.eos.speed_of_sound, rho0 = def.fluid.rest_density;
+    double dx = 0, dv = 0, drho = 0;
+    size_t count = 0;
+    for (const std::vector<char>& part : parts)
+        for (size_t k = 0; k < part.size() / record; ++k, ++count) {
+            const char* c = part.data() + k * record;
+            uint32_t id;
+            float x[3], v[3], rho;
+            std::memcpy(&id, c, 4);
+            std::memcpy(x, c + 4, 4 * d);
+            std::memcpy(v, c + 4 + 4 * d, 4 * d);
+            std::memcpy(&rho, c + 4 + 8 * d, 4);
+            const size_t i = at[id];
+            for (int a = 0; a < d; ++a) {
+                dx = std::max(dx, std::abs(static_cast<double>(x[a]) - single.positions()[i * d + a]));
+                dv = std::max(dv, std::abs(static_cast<double>(v[a]) - single.velocities()[i * d + a]));
+            }
+            drho = std::max(drho, std::abs(static_cast<double>(rho) - single.densities()[i]));
+        }
+    EXPECT_EQ(count, single.fluid_count());
+    // The step follows the largest acceleration (the force condition), whose round-off differs as above.
+    EXPECT_NEAR(distributed.time(), single.time(), 1e-6 * single.time());
+    EXPECT_LT(dx, 1e-4 * spacing) << "largest position difference (m)";
+    EXPECT_LT(dv, 1e-4 * c0) << "largest velocity difference (m/s)";
+    EXPECT_LT(drho, 1e-4 * rho0) << "largest density difference (kg/m^3)";
+    std::printf("%d ranks, %s after 50 steps: |dx| %.3g m, |dv| %.3g m/s, |drho| %.3g kg/m^3\n", comm.size(), name,
+                dx, dv, drho);
+}
+
+TEST(Distributed, Wcsph2DDamBreakFollowsTheSingleProcessRunFor50Steps) {
+    expect_wcsph_follows_single_process("dam_break_2d", 0.004);
+}
+TEST(Distributed, Wcsph3DDamBreakFollowsTheSingleProcessRunFor50Steps) {
+    expect_wcsph_follows_single_process("dam_break_3d", 0.03);
+}
+
+TEST(Distributed, OtherSolversSayTheyAreNotYetDistributed) {
+    MpiCommunicator comm;
+    SimulationDef def = load_scene(find_scene("dam_break_2d"), {"particle_spacing=0.02"});
+    if (comm.size() == 1) {
+        EXPECT_NO_THROW(Simulation(def, nullptr, &comm));
+        return;
+    }
+    try {
+        Simulation sim(def, nullptr, &comm);
+        FAIL() << "dfsph ran distributed";
+    } catch (const SetupError& e) {
+        EXPECT_NE(std::string(e.what()).find("solver.name \"dfsph\" is not yet distributed"), std::string::npos) << e.what();
+    }
+}
+
+}  // namespace
+}  // namespace rivulet
