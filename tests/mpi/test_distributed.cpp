@@ -199,6 +199,23 @@ TEST(Distributed, Wcsph3DDamBreakFollowsTheSingleProcessRunFor50Steps) {
     expect_wcsph_follows_single_process("dam_break_3d", 0.03);
 }
 
+TEST(Distributed, ABlowUpStopsEveryRankWithTheSameMessage) {
+    // The dam break's largest compression lies on one rank (at the bottom, where the column presses);
+    // a blow-up threshold below it stops the run there, and every rank must stop at the same step with
+    // the same words.
+    MpiCommunicator comm;
+    SimulationDef def = scene("dam_break_2d", 0.008);
+    def.solver.blowup_density_error = 0.004;
+    Simulation sim(def, nullptr, &comm);
+    StepResult r;
+    for (int s = 0; s < 2000 && r.ok; ++s) r = sim.step();
+    ASSERT_FALSE(r.ok);
+    EXPECT_NE(r.message.find("exceeds solver.blowup_density_error"), std::string::npos) << r.message;
+    std::vector<char> mine(r.message.begin(), r.message.end());
+    const std::vector<std::vector<char>> all = comm.gather(mine);
+    for (const std::vector<char>& m : all) EXPECT_EQ(std::string(m.begin(), m.end()), r.message);
+}
+
 TEST(Distributed, OtherSolversSayTheyAreNotYetDistributed) {
     MpiCommunicator comm;
     SimulationDef def = load_scene(find_scene("dam_break_2d"), {"particle_spacing=0.02"});
