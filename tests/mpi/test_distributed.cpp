@@ -80,7 +80,9 @@ void expect_neighbour_sets_equal(const char* name, double spacing) {
     }
     EXPECT_EQ(static_cast<size_t>(global_sum(comm, static_cast<double>(checked))), total);
     // With several ranks the halo is used: particles along the cuts have ghost neighbours.
-    if (comm.size() > 1) EXPECT_GT(global_sum(comm, static_cast<double>(with_ghosts)), 0.0);
+    if (comm.size() > 1) {
+        EXPECT_GT(global_sum(comm, static_cast<double>(with_ghosts)), 0.0);
+    }
 }
 
 TEST(Distributed, NeighbourSetsWithHaloEqualTheSingleProcessSearch2D) { expect_neighbour_sets_equal<2>("dam_break_2d", 0.008); }
