@@ -24,6 +24,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "free_surface_depth.h"
 #include "kernels/kernel.h"
 #include "params.h"
 #include "scene/scene.h"
@@ -333,6 +334,40 @@ public:
         return k >= 0 && k < 4 ? reinterpret_cast<size_t>(p[k]) : 0;
     }
 
+    /// Address of a buffer of `floats` floats in the module's heap for a frame handed in from JavaScript
+    /// (valid until the next call).
+    size_t frame_scratch_ptr(int floats) {
+        frame_scratch_.resize(static_cast<size_t>(std::max(floats, 0)));
+        return reinterpret_cast<size_t>(frame_scratch_.data());
+    }
+
+    /// Turns the pressures at `values` (n floats) into dynamic pressures, p - rho0 |g| depth, for the particles
+    /// at `positions` (n * dimension floats; both addresses in the module's heap): Field::dynamic_pressure for
+    /// a frame that another backend stepped (the WebGPU one reads back positions and pressure).
+    void dynamic_pressure_in_place(size_t positions, size_t values, int n) const {
+        if (!sim_ || n <= 0) return;
+        const SimulationDef& d = def_;
+        float* out = reinterpret_cast<float*>(values);
+        std::vector<float> depth(static_cast<size_t>(n));
+        double g2 = 0.0;
+        for (int k = 0; k < d.dimension; ++k) g2 += d.gravity[k] * d.gravity[k];
+        const float g = static_cast<float>(std::sqrt(g2));
+        if (g <= 0.0f) return;
+        const float spacing = static_cast<float>(d.particle_spacing), rho0 = static_cast<float>(d.fluid.rest_density);
+        if (d.dimension == 2) {
+            const Vec<2>* x = reinterpret_cast<const Vec<2>*>(positions);
+            free_surface_depths<2>(x, n, Vec<2>{static_cast<float>(-d.gravity[0] / g), static_cast<float>(-d.gravity[1] / g)},
+                                   spacing, depth.data());
+        } else {
+            const Vec<3>* x = reinterpret_cast<const Vec<3>*>(positions);
+            free_surface_depths<3>(x, n,
+                                   Vec<3>{static_cast<float>(-d.gravity[0] / g), static_cast<float>(-d.gravity[1] / g),
+                                          static_cast<float>(-d.gravity[2] / g)},
+                                   spacing, depth.data());
+        }
+        for (int i = 0; i < n; ++i) out[i] -= rho0 * g * depth[i];
+    }
+
     /// The definition in force as scene JSON text (loadable by the CLI: `rivulet run that.json`).
     std::string scene_json() const { return sim_ ? scene_to_json(def_) : std::string(); }
     /// Current value of every top-level parameter: {"path": value}.
@@ -388,6 +423,7 @@ private:
     std::string source_name_ = "scene";
     std::vector<float> field_;
     std::vector<float> scratch_;  // percentile work space
+    std::vector<float> frame_scratch_;  // a frame handed in from JavaScript (frameScratchPtr)
     std::array<double, kHeaderSize> header_{};
     bool failed_ = false;
     std::string error_;
@@ -474,6 +510,8 @@ EMSCRIPTEN_BINDINGS(rivulet_web) {
         .function("headerSize", &WebSimulation::header_size)
         .function("gpuSetupJson", &WebSimulation::gpu_setup_json)
         .function("boundaryModelPtr", &WebSimulation::boundary_model_ptr)
+        .function("dynamicPressureInPlace", &WebSimulation::dynamic_pressure_in_place)
+        .function("frameScratchPtr", &WebSimulation::frame_scratch_ptr)
         .function("sceneJson", &WebSimulation::scene_json)
         .function("valuesJson", &WebSimulation::values_json)
         .function("description", &WebSimulation::description)

@@ -127,6 +127,21 @@ describe('WebGPU backend', () => {
     const b = await canvasPixels(page);
     await shot(page, 'webgpu_dam_break_2d_page');
     assert.ok(differingFraction(a, b) > 0.001, 'the picture did not change');
+    // The dynamic pressure of a GPU frame (the core's rule on the read-back pressures): below the pressure
+    // at every particle (depth > 0), so its largest value is too; the same paused frame for both views.
+    // A frame round trip on SwiftShader takes several animation frames, so the views wait for the range.
+    await page.evaluate(() => window.rivulet.pause());
+    await page.evaluate(() => window.rivulet.set('view.field', 'pressure'));
+    await page.waitForTimeout(2000);
+    const p = await page.evaluate(() => window.rivulet.stats());
+    await page.evaluate(() => window.rivulet.set('view.field', 'dynamic_pressure'));
+    await page.waitForFunction((max) => window.rivulet.stats().fieldMax !== max, p.fieldMax, { timeout: 30000, polling: 100 });
+    const d = await page.evaluate(() => window.rivulet.stats());
+    assert.equal(d.field, 'dynamic_pressure');
+    assert.equal(d.step, p.step);
+    assert.ok(d.fieldMax < p.fieldMax, `dynamic pressure max ${d.fieldMax} Pa, pressure max ${p.fieldMax} Pa`);
+    await shot(page, 'webgpu_dynamic_pressure');
+    await page.evaluate(() => window.rivulet.resume());
     // A solver or option the GPU path does not run yet falls back, with a notice naming it.
     await page.evaluate(() => window.rivulet.set('solver.name', 'dfsph'));
     const f = await page.evaluate(() => window.rivulet.stats());

@@ -29,7 +29,7 @@ let gpuSim = null;     // the GpuSimulation stepping the present scene, or null 
 let backendNotice = '';
 let gpuPointer = null; // the pointer arguments while the GPU steps
 let gpuMsPerStep = 2;  // measured wall time per GPU step, for the real-time pace
-let gpuRange = null;   // {lo, hi} of the displayed field, from a sample every few frames
+let gpuRange = null;   // {min, max, lo, hi, field} of the displayed field: a sample every few frames and at a field change
 let gpuFrames = 0;
 
 // Cached views on wasm memory, keyed by address, so a steady state creates no garbage. The core may
@@ -236,7 +236,10 @@ async function gpuFrame(hdr, positions, field, capacity) {
   const ms = performance.now() - start;
   if (r.steps > 0) gpuMsPerStep = 0.7 * gpuMsPerStep + 0.3 * (ms / r.steps);
   const n = g.n, dim = g.dim, vals = r.packed.subarray(n * dim);
-  if (!gpuRange || ++gpuFrames % 8 === 0) gpuRange = fieldRange(vals, config.field, g.setup.restDensity);
+  if (config.field === 5) dynamicPressure(r.packed, n, dim);
+  if (!gpuRange || gpuRange.field !== config.field || ++gpuFrames % 8 === 0) {
+    gpuRange = { ...fieldRange(vals, config.field, g.setup.restDensity), field: config.field };
+  }
   hdr.fill(0);
   hdr[layout.time] = r.time;
   hdr[layout.step] = r.step;
@@ -270,6 +273,15 @@ async function gpuFrame(hdr, positions, field, capacity) {
   positions.set(r.packed.subarray(0, n * dim));
   field.set(vals);
   return true;
+}
+
+/// Field::dynamic_pressure of a GPU frame, by the core's rule (WebSimulation::dynamicPressureInPlace): the
+/// packed frame's pressures (after its positions) become p - rho0 |g| depth below the local free surface.
+function dynamicPressure(packed, n, dim) {
+  const ptr = sim.frameScratchPtr(packed.length);
+  new Float32Array(M.HEAPU8.buffer, ptr, packed.length).set(packed);
+  sim.dynamicPressureInPlace(ptr, ptr + n * dim * 4, n);
+  packed.set(new Float32Array(M.HEAPU8.buffer, ptr + n * dim * 4, n), n * dim);
 }
 
 /// The page's auto range from a sample of at most 4096 values (prepare_frame's rule in bindings.cpp: 5th

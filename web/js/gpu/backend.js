@@ -174,7 +174,7 @@ export class GpuSimulation {
   }
 
   /// Takes up to `steps` steps (at most MAX_BATCH; none once failed), computes the stats and the field
-  /// `field` (a rivulet::Field number; the GPU's fields: GPU_FIELDS, others show the pressure) and reads
+  /// `field` (a rivulet::Field number; the GPU's fields: GPU_FIELDS, others pack the pressure) and reads
   /// them back. Resolves to {steps, time, step, dt, stats, packed (positions then field, a copy), failure}.
   async run(steps, field) {
     const device = this.device, b = this.b, n = this.n;

@@ -9,7 +9,8 @@
 //     s.encode(encoder);     // after the batch's steps: buffers.stats, buffers.packed
 import { WG, WG_REDUCE, prelude, encodeDispatches, neighbourLoop, pipeline, bindGroup } from './common.js';
 
-/// Displayed fields the GPU computes, by rivulet::Field number; others show the pressure (see docs/web.md).
+/// Displayed fields the GPU computes, by rivulet::Field number; for the others it packs the pressure (the
+/// worker turns it into the dynamic pressure, Field 5, with the core's rule).
 export const GPU_FIELDS = new Set([0, 1, 2, 3, 4]);
 
 /// The stats and pack passes. `b`: params, pos, vel, rhoP, count, cellStart, bpos, statPartials, stats, packed.
