@@ -118,3 +118,9 @@ endif()
 if(RIVULET_BUILD_BENCH AND EXISTS ${CMAKE_SOURCE_DIR}/bench/CMakeLists.txt)
   add_subdirectory(bench)
 endif()
+
+# libFuzzer targets of the scene loader (clang; the `fuzz` preset, scripts/fuzz.sh).
+option(RIVULET_BUILD_FUZZ "Build the libFuzzer targets in fuzz/ (clang only)" OFF)
+if(RIVULET_BUILD_FUZZ)
+  add_subdirectory(fuzz)
+endif()

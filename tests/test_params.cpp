@@ -259,5 +259,18 @@ TEST(Params, ParticleLimitNamesCountAndLimit) {
     EXPECT_EQ(joined(validate_def(def)), "");
 }
 
+TEST(Params, ParticleCountTooLargeToCountIsOverTheLimit) {
+    SimulationDef def = valid_def();
+    // 1e-300 m: the lattice and wall counts overflow a double (inf, and inf - inf for the walls).
+    def.particle_spacing = 1e-300;
+    const std::string m = joined(validate_def(def));
+    EXPECT_TRUE(contains(m, "particle_spacing: 1e-300 m makes more particles than can be counted")) << m;
+    EXPECT_TRUE(contains(m, "the limit is max_particles = 5,000,000")) << m;
+    def.dimension = 3;
+    def.particle_spacing = 1e-110;  // 1e110 particles along each axis of the 1 m box, whose cube overflows
+    EXPECT_TRUE(contains(joined(validate_def(def)), "makes more particles than can be counted"))
+        << joined(validate_def(def));
+}
+
 }  // namespace
 }  // namespace rivulet

@@ -736,7 +736,12 @@ std::vector<std::string> validate_def(const SimulationDef& def) {
     if (def.particle_spacing > 0 && def.dimension >= 2 && def.dimension <= 3) {
         const double fluid = fluid_particles(def);
         const double total = fluid + boundary_particles(def);
-        if (total > static_cast<double>(def.max_particles))
+        // A spacing so fine that the count overflows a double (inf, or inf - inf = NaN) is over any limit.
+        if (!std::isfinite(total))
+            problems.push_back("particle_spacing: " + number_text(def.particle_spacing) +
+                               " m makes more particles than can be counted; the limit is max_particles = " +
+                               grouped(static_cast<double>(def.max_particles)) + " (make particle_spacing larger)");
+        else if (total > static_cast<double>(def.max_particles))
             problems.push_back("scene would make " + grouped(total) + " particles (" + grouped(fluid) +
                                " fluid, the rest walls and obstacles); the limit is max_particles = " +
                                grouped(static_cast<double>(def.max_particles)) +

@@ -1,0 +1,59 @@
+#!/usr/bin/env bash
+# The native tests under AddressSanitizer and UndefinedBehaviorSanitizer (the `asan` preset, build-asan/),
+# then short `rivulet run`s of shipped scenes, then the scene-loader fuzzer for a bounded time
+# (scripts/fuzz.sh). Any sanitizer report fails it, also one in a process whose exit code a test ignores:
+# the reports go to files that must stay absent.
+#
+#   bash scripts/test-sanitizers.sh           # run by scripts/test.sh (RIVULET_SKIP_SANITIZERS=1 skips it)
+#   RIVULET_FUZZ_SECONDS=0 bash scripts/test-sanitizers.sh   # without the fuzzer
+#
+# The long validation cases (the Lobovsky script, the Martin & Moyce dam breaks, the deep tanks) are left
+# out: they test physics, which the release suite covers, and under the sanitizers they would take most of
+# the time.
+set -euo pipefail
+root="$(cd "$(dirname "$0")/.." && pwd)"
+cd "$root"
+build=build-asan
+
+# ccache, when there is one, keeps a rebuild after a small change short.
+launcher=(); command -v ccache >/dev/null && launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache)
+cmake --preset asan "${launcher[@]}" >/dev/null
+cmake --build "$build" -j 2
+
+reports="$(mktemp -d)"
+trap 'rm -rf "$reports"' EXIT
+export ASAN_OPTIONS="halt_on_error=1:abort_on_error=1:detect_leaks=1:log_path=$reports/asan"
+export UBSAN_OPTIONS="halt_on_error=1:print_stacktrace=1:log_path=$reports/ubsan"
+check_reports() {
+  if compgen -G "$reports/*" >/dev/null; then
+    echo "test-sanitizers: sanitizer reports ($1):" >&2
+    cat "$reports"/* >&2
+    exit 1
+  fi
+}
+
+long='^validation\.|MatchesMartinMoyce1952|DeepTankAtRestStaysAtRest|^ValidationHydrostatic\.|^ValidationDamBreak3D\.'
+ctest --test-dir "$build" --output-on-failure -j 2 -E "$long"
+check_reports ctest
+
+work="$reports/runs"
+mkdir -p "$work"
+run() {
+  local scene="$1"; shift
+  echo "test-sanitizers: rivulet run $scene $*"
+  "$build/bin/rivulet" run "$scene" --quiet --out "$work/$scene" "$@" >/dev/null
+}
+run dam_break_2d --until 0.05 --every 0.01 --format vtk --threads 2 --set particle_spacing=0.0146
+run obstacle_2d --until 0.05 --every 0.025 --format csv --threads 1 --set particle_spacing=0.01 --set solver.name=iisph
+run dam_break_3d_small --until 0.02 --every 0.01 --format vtk --threads 2 --set particle_spacing=0.0292 \
+  --set solver.name=pcisph
+run pressure_wave_2d --until 0.01 --every 0.005 --format csv --threads 2 --set particle_spacing=0.01
+run drop_zero_g_2d --until 0.02 --every 0.01 --format none --threads 2 --set particle_spacing=0.01 --set solver.name=pbf
+rm -rf "$work"
+check_reports "rivulet run"
+
+seconds="${RIVULET_FUZZ_SECONDS:-60}"
+if [ "$seconds" != 0 ]; then
+  bash scripts/fuzz.sh "$seconds"
+fi
+echo "test-sanitizers: ok"
