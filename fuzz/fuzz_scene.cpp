@@ -4,8 +4,10 @@
 // Input: the scene's JSON text, optionally followed by a line "--set" and one KEY=VALUE override per line,
 // as `rivulet run SCENE --set KEY=VALUE ...` passes them. A SceneError or SetupError is the correct answer to
 // bad input; any other exception, a sanitizer report, or a written scene that does not read back is a bug.
+#include <algorithm>
 #include <cstddef>
 #include <cstdint>
+#include <cstdio>
 #include <cstdlib>
 #include <string>
 #include <vector>

@@ -7,9 +7,11 @@
 #   bash scripts/test-sanitizers.sh           # run by scripts/test.sh (RIVULET_SKIP_SANITIZERS=1 skips it)
 #   RIVULET_FUZZ_SECONDS=0 bash scripts/test-sanitizers.sh   # without the fuzzer
 #
-# The long validation cases (the Lobovsky script, the Martin & Moyce dam breaks, the deep tanks) are left
-# out: they test physics, which the release suite covers, and under the sanitizers they would take most of
-# the time.
+# Left out of ctest here: the physics cases (every solver's cases of tests/test_solver_*.cpp, the long
+# validation tests and the Lobovsky script), 10-25x slower under the sanitizers and together over an hour on
+# 2 cores; the release suite runs them, and the runs below put every solver under the sanitizers. The Python
+# tests are left out too: the interpreter is not built with the sanitizers, so it cannot load an
+# instrumented module.
 set -euo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"
 cd "$root"
@@ -32,7 +34,8 @@ check_reports() {
   fi
 }
 
-long='^validation\.|MatchesMartinMoyce1952|DeepTankAtRestStaysAtRest|^ValidationHydrostatic\.|^ValidationDamBreak3D\.'
+long='^validation\.|^python\.|^Solver[A-Za-z]+\.|^Solvers/|^Validation(DamBreak|DamBreak3D|Energy|Hydrostatic)\.|'\
+'^DensityDiffusion\.SmoothsThePressureWaveDemo$|^SurfaceTension\.ZeroGravitySquarePullsIntoCircle$'
 ctest --test-dir "$build" --output-on-failure -j 2 -E "$long"
 check_reports ctest
 

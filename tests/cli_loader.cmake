@@ -4,3 +4,9 @@
 rivulet_cli_error(spacing_too_fine_to_count
                   "particle_spacing: 1e-300 m makes more particles than can be counted; the limit is max_particles"
                   run dam_break_2d --set particle_spacing=1e-300)
+rivulet_cli_error(number_overflow
+                  "number_overflow\\.json: number 1e400 at line 6, column 44 is out of range"
+                  run ${BAD}/number_overflow.json)
+rivulet_cli_error(set_number_overflow
+                  "--set fluid\\.viscosity\\.alpha=1e999: number 1e999 is out of range"
+                  run dam_break_2d --set fluid.viscosity.alpha=1e999)

@@ -118,6 +118,16 @@ TEST(Scene, MalformedJsonAtTheEnd) {
     EXPECT_TRUE(starts_with(m, "test.json: malformed JSON at line 3")) << m;
 }
 
+TEST(Scene, NumberBeyondADoubleGivesLineAndColumn) {
+    // 1e400 overflows a double; it starts on line 3, column 23.
+    const std::string text = "{\n  \"version\": 1,\n  \"particle_spacing\": 1e400\n}\n";
+    EXPECT_EQ(error_of(text), "test.json: number 1e400 at line 3, column 23 is out of range (a number's "
+                              "magnitude must be below 1.8e308)");
+    EXPECT_EQ(error_of(base_scene(), {"fluid.viscosity.alpha=-1e999"}),
+              "test.json: --set fluid.viscosity.alpha=-1e999: number -1e999 is out of range (a number's "
+              "magnitude must be below 1.8e308)");
+}
+
 TEST(Scene, MissingAndUnsupportedVersion) {
     Json scene = base_scene();
     scene.erase("version");
@@ -335,6 +345,14 @@ TEST(Scene, OverridesAreAppliedAndTypeChecked) {
     EXPECT_TRUE(contains(error_of(text, {"fluid_blocks.4.max=[0.3,0.5]"}), "\"fluid_blocks\" has 1 items"));
     EXPECT_TRUE(contains(error_of(text, {"particle_spacing"}), "expected KEY=VALUE"));
     EXPECT_TRUE(contains(error_of(text, {"solver.name=nope"}), "--set solver.name=nope: expected one of"));
+}
+
+TEST(Scene, OverrideThatIsNotUtf8NamesTheByte) {
+    // 0x81 cannot start a UTF-8 sequence; the scene written beside the frames could not hold it.
+    EXPECT_EQ(error_of(base_scene(), {"description=ab\x81"}),
+              "test.json: --set description=ab\x81: not UTF-8 text (invalid UTF-8 byte at index 14: 0x81)");
+    const std::string m = error_of(base_scene(), {"fluid.kernel\xff.name=x"});
+    EXPECT_TRUE(contains(m, ": not UTF-8 text (invalid UTF-8 byte")) << m;
 }
 
 TEST(Scene, OverrideCanAddAListItem) {

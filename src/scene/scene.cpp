@@ -70,6 +70,13 @@ std::string json_text(const Json& value) {
     return s;
 }
 
+/// The number text that the parser's out_of_range error quotes ("number overflow parsing '1e400'").
+std::string overflowing_number(const nlohmann::json::out_of_range& e) {
+    const std::string what = e.what();
+    const size_t open = what.find('\''), close = what.rfind('\'');
+    return open != std::string::npos && close > open ? what.substr(open + 1, close - open - 1) : "?";
+}
+
 /// Where a value came from: the file, or one of the --set overrides.
 class Source {
 public:
@@ -197,6 +204,13 @@ void apply_override(Json& root, const std::string& text, Source& source) {
     const size_t eq = text.find('=');
     if (eq == std::string::npos || eq == 0)
         throw SceneError(source.name() + ": --set " + text + ": expected KEY=VALUE, e.g. particle_spacing=0.005");
+    try {
+        (void)Json(text).dump();  // the written scene and the messages are JSON: UTF-8 only
+    } catch (const Json::type_error& e) {
+        const std::string what = e.what();
+        throw SceneError(source.name() + ": --set " + text + ": not UTF-8 text (" + what.substr(what.find("] ") + 2) +
+                         ")");
+    }
     const std::string key = text.substr(0, eq), raw = text.substr(eq + 1);
     const std::vector<std::string> segments = split(key, '.');
     for (const std::string& s : segments)
@@ -206,6 +220,9 @@ void apply_override(Json& root, const std::string& text, Source& source) {
         value = Json::parse(raw);
     } catch (const Json::parse_error&) {
         value = raw;  // not JSON: a plain string (solver.name=wcsph)
+    } catch (const Json::out_of_range& e) {
+        throw SceneError(source.name() + ": --set " + text + ": number " + overflowing_number(e) +
+                         " is out of range (a number's magnitude must be below 1.8e308)");
     }
     // Text and choice parameters take the text as written even when it also parses as JSON (description=42).
     if (const ParamDecl* decl = find_parameter(key))
@@ -473,6 +490,12 @@ SimulationDef parse_scene(const std::string& json_text_in, const std::string& so
         if (colon != std::string::npos) detail = detail.substr(colon + 2);
         throw SceneError(source_name + ": malformed JSON at line " + std::to_string(line) + ", column " +
                          std::to_string(column) + ": " + detail);
+    } catch (const Json::out_of_range& e) {
+        // A number beyond the range of a double ("1e400"); the parser names it but not where it is.
+        const std::string number = overflowing_number(e);
+        const auto [line, column] = line_column(json_text_in, json_text_in.find(number));
+        throw SceneError(source_name + ": number " + number + " at line " + std::to_string(line) + ", column " +
+                         std::to_string(column) + " is out of range (a number's magnitude must be below 1.8e308)");
     }
     if (!root.is_object()) throw SceneError(source_name + ": expected a JSON object at the top, got " + json_text(root));
     if (!root.contains("version"))
