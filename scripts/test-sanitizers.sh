@@ -1,17 +1,18 @@
 #!/usr/bin/env bash
 # The native tests under AddressSanitizer and UndefinedBehaviorSanitizer (the `asan` preset, build-asan/),
 # then short `rivulet run`s of shipped scenes, then the scene-loader fuzzer for a bounded time
-# (scripts/fuzz.sh). Any sanitizer report fails it, also one in a process whose exit code a test ignores:
-# the reports go to files that must stay absent.
+# (scripts/fuzz.sh). Any sanitizer report fails it: UBSan stops the process at its first report, and
+# AddressSanitizer's reports (leaks included) go to files that must stay absent, so that one also counts in a
+# process whose exit code a test ignores.
 #
 #   bash scripts/test-sanitizers.sh           # run by scripts/test.sh (RIVULET_SKIP_SANITIZERS=1 skips it)
 #   RIVULET_FUZZ_SECONDS=0 bash scripts/test-sanitizers.sh   # without the fuzzer
 #
 # Left out of ctest here: the physics cases (every solver's cases of tests/test_solver_*.cpp, the long
 # validation tests and the Lobovsky script), 10-25x slower under the sanitizers and together over an hour on
-# 2 cores; the release suite runs them, and the runs below put every solver under the sanitizers. The Python
-# tests are left out too: the interpreter is not built with the sanitizers, so it cannot load an
-# instrumented module.
+# 2 cores, but for one tank at rest per solver; the release suite runs them all, and the runs below put every
+# solver under the sanitizers. The Python tests are left out too: the interpreter is not built with the
+# sanitizers, so it cannot load an instrumented module.
 set -euo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"
 cd "$root"
@@ -22,14 +23,21 @@ launcher=(); command -v ccache >/dev/null && launcher=(-DCMAKE_CXX_COMPILER_LAUN
 cmake --preset asan "${launcher[@]}" >/dev/null
 cmake --build "$build" -j 2
 
+# AddressSanitizer writes its reports to $reports/asan.PID; on exit, also a failed one, they are printed.
 reports="$(mktemp -d)"
-trap 'rm -rf "$reports"' EXIT
+show_reports() {
+  if compgen -G "$reports/asan.*" >/dev/null; then
+    echo "test-sanitizers: sanitizer reports:" >&2
+    cat "$reports"/asan.* >&2
+  fi
+  rm -rf "$reports"
+}
+trap show_reports EXIT
 export ASAN_OPTIONS="halt_on_error=1:abort_on_error=1:detect_leaks=1:log_path=$reports/asan"
-export UBSAN_OPTIONS="halt_on_error=1:print_stacktrace=1:log_path=$reports/ubsan"
+export UBSAN_OPTIONS="halt_on_error=1:print_stacktrace=1"
 check_reports() {
-  if compgen -G "$reports/*" >/dev/null; then
-    echo "test-sanitizers: sanitizer reports ($1):" >&2
-    cat "$reports"/* >&2
+  if compgen -G "$reports/asan.*" >/dev/null; then
+    echo "test-sanitizers: a sanitizer reported during $1" >&2
     exit 1
   fi
 }
@@ -37,6 +45,8 @@ check_reports() {
 long='^validation\.|^python\.|^Solver[A-Za-z]+\.|^Solvers/|^Validation(DamBreak|DamBreak3D|Energy|Hydrostatic)\.|'\
 '^DensityDiffusion\.SmoothsThePressureWaveDemo$|^SurfaceTension\.ZeroGravitySquarePullsIntoCircle$'
 ctest --test-dir "$build" --output-on-failure -j 2 -E "$long"
+# Of the physics cases, one per solver: the tank at rest (10-55 s each under the sanitizers).
+ctest --test-dir "$build" --output-on-failure -j 2 -R '^Solver[A-Za-z]+\.HydrostaticTankDensityAtRest$'
 check_reports ctest
 
 work="$reports/runs"

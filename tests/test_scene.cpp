@@ -355,6 +355,12 @@ TEST(Scene, OverrideThatIsNotUtf8NamesTheByte) {
     EXPECT_TRUE(contains(m, ": not UTF-8 text (invalid UTF-8 byte")) << m;
 }
 
+TEST(Scene, OverrideOfTheVersionIsRefused) {
+    EXPECT_EQ(error_of(base_scene(), {"version=2"}),
+              "test.json: --set version=2: \"version\" is the scene file's format (this Rivulet reads version 1), "
+              "not a value to override");
+}
+
 TEST(Scene, OverrideCanAddAListItem) {
     const SimulationDef def = parse_scene(base_scene().dump(), "test.json",
                                           {R"(fluid_blocks.1={"min":[0.5,0],"max":[0.7,0.2]})"});

@@ -215,6 +215,10 @@ void apply_override(Json& root, const std::string& text, Source& source) {
     const std::vector<std::string> segments = split(key, '.');
     for (const std::string& s : segments)
         if (s.empty()) throw SceneError(source.name() + ": --set " + text + ": empty name in key \"" + key + "\"");
+    // The file's version was checked before the overrides; it says how to read the file, it is no setting.
+    if (segments.front() == "version")
+        throw SceneError(source.name() + ": --set " + text + ": \"version\" is the scene file's format (this Rivulet "
+                         "reads version " + std::to_string(kSceneVersion) + "), not a value to override");
     Json value;
     try {
         value = Json::parse(raw);
