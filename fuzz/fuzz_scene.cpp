@@ -43,6 +43,7 @@ void split_input(const std::string& input, std::string& scene, std::vector<std::
 
 }  // namespace
 
+/// libFuzzer's entry point: one input, as described at the top of this file.
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     const std::string input(reinterpret_cast<const char*>(data), size);
     std::string text;
@@ -51,7 +52,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
 
     rivulet::SimulationDef def;
     try {
-        def = rivulet::parse_scene(text, "fuzz.json", overrides);
+        // Named as a file in scenes/, so that the shipped scenes' relative mesh paths resolve.
+        def = rivulet::parse_scene(text, rivulet::scenes_dir() + "/fuzz.json", overrides);
     } catch (const rivulet::SceneError&) {
         return 0;
     }

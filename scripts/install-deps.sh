@@ -8,6 +8,7 @@ packages=(cmake g++ make nlohmann-json3-dev libcli11-dev libfmt-dev libgtest-dev
 packages+=(pybind11-dev python3-dev python3-pytest)
 packages+=(libassimp-dev)  # mesh obstacles (OBJ, STL)
 packages+=(libopenmpi-dev openmpi-bin libtrilinos-zoltan-dev)  # distributed runs (mpirun -np N)
+packages+=(clang-14 libclang-rt-14-dev libfuzzer-14-dev)  # the scene-loader fuzzer (scripts/fuzz.sh)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
