@@ -42,11 +42,17 @@ check_reports() {
   fi
 }
 
-long='^validation\.|^python\.|^Solver[A-Za-z]+\.|^Solvers/|^Validation(DamBreak|DamBreak3D|Energy|Hydrostatic)\.|'\
+long='^validation\.|^python\.|^mpi\.|^Solver[A-Za-z]+\.|^Solvers/|'\
+'^Validation(DamBreak|DamBreak3D|Energy|Hydrostatic)\.|'\
 '^DensityDiffusion\.SmoothsThePressureWaveDemo$|^SurfaceTension\.ZeroGravitySquarePullsIntoCircle$'
 ctest --test-dir "$build" --output-on-failure -j 2 -E "$long"
 # Of the physics cases, one per solver: the tank at rest (10-55 s each under the sanitizers).
 ctest --test-dir "$build" --output-on-failure -j 2 -R '^Solver[A-Za-z]+\.HydrostaticTankDensityAtRest$'
+# The MPI tests without the leak check: Open MPI's components leak at MPI_Finalize and are unloaded before
+# the check, so their leaks have no stack to suppress by; AddressSanitizer's other checks stay on.
+# (None without RIVULET_MPI.)
+ASAN_OPTIONS="${ASAN_OPTIONS/detect_leaks=1/detect_leaks=0}" \
+  ctest --test-dir "$build" --output-on-failure -j 2 -R '^mpi\.'
 check_reports ctest
 
 work="$reports/runs"

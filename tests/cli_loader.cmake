@@ -10,4 +10,5 @@ rivulet_cli_error(number_overflow
 rivulet_cli_error(set_number_overflow
                   "--set fluid\\.viscosity\\.alpha=1e999: number 1e999 is out of range"
                   run dam_break_2d --set fluid.viscosity.alpha=1e999)
-rivulet_cli_error(set_version "--set version=2: \"version\" is the scene file's format" run dam_break_2d --set version=2)
+rivulet_cli_error(set_version "--set version=2: \"version\" is the scene file's format"
+                  run dam_break_2d --set version=2)
