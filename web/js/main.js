@@ -21,6 +21,8 @@ const FIELDS = [
 ];
 /// Fields whose auto range is centred (density on rest density, dynamic pressure on zero).
 const CENTRED = new Set(['density', 'dynamic_pressure']);
+/// The view styles per dimension (`view.style`; the renderer draws particles for a style its dimension lacks).
+const STYLES = { 2: ['particles', 'continuous', 'liquid'], 3: ['particles', 'liquid'] };
 const fieldIndex = (name) => Math.max(0, FIELDS.findIndex((f) => f.name === name));
 
 const $ = (id) => document.getElementById(id);
@@ -174,7 +176,7 @@ class App {
       this.pointerGui?.controllers.forEach((c) => c.updateDisplay());
     }
     this.paramControls?.update(info.values, info.dimension);
-    this.styleController?.show(info.dimension === 2);
+    this.styleController?.options(STYLES[info.dimension]).updateDisplay();
     this.tool3dController?.show(info.dimension === 3);
     this.allocateFrames(info.count, info.dimension);
     this.updateStaticNumbers();
@@ -383,6 +385,10 @@ class App {
           Object.assign(this.view, { autoRange: false, lo: Number(lo), hi: Number(hi) });
         }
       } else if (key === 'points') this.view.points = Number(value);
+      else if (key === 'style') {
+        if (!STYLES[2].includes(value)) throw new Error(`unknown view style "${value}" (valid: ${STYLES[2].join(', ')}; continuous is 2D only)`);
+        this.view.style = value;
+      }
       else if (key in this.view) this.view[key] = value;
       else throw new Error(`unknown view setting "${path}" (valid: view.field, view.colormap, view.style, view.range, view.points)`);
       if (key === 'field' && !FIELDS.some((f) => f.name === value)) {
@@ -406,7 +412,7 @@ class App {
     const v = this.query.view;
     if (v['view.field'] && FIELDS.some((f) => f.name === v['view.field'])) this.view.field = v['view.field'];
     if (v['view.colormap'] && colormapNames.includes(v['view.colormap'])) this.view.colormap = v['view.colormap'];
-    if (v['view.style'] === 'continuous' || v['view.style'] === 'particles') this.view.style = v['view.style'];
+    if (STYLES[2].includes(v['view.style'])) this.view.style = v['view.style'];
     if (v['view.points']) this.view.points = Number(v['view.points']) || 1;
     if (v['view.range'] && v['view.range'] !== 'auto') {
       const [lo, hi] = v['view.range'].split(',').map(Number);
@@ -419,6 +425,9 @@ class App {
     const r = this.renderer;
     r.setColormap(this.view.colormap);
     r.view.style = this.view.style;
+    if (this.view.style !== 'particles' && !r.liquidAvailable) {
+      this.flash(`the ${this.view.style} view needs float render targets (EXT_color_buffer_float), which this browser lacks: drawing particles`);
+    }
     r.view.pointScale = this.view.points;
     r.view.lo = this.view.lo;
     r.view.hi = this.view.hi;
@@ -559,7 +568,7 @@ class App {
     const viewF = gui.addFolder('view');
     viewF.add(this.view, 'field', FIELDS.map((f) => f.name)).name('colour by').onChange(() => this.applyView() || this.writeUrl());
     viewF.add(this.view, 'colormap', colormapNames).name('colour map').onChange(() => this.applyView() || this.writeUrl());
-    this.styleController = viewF.add(this.view, 'style', ['particles', 'continuous']).name('2D style')
+    this.styleController = viewF.add(this.view, 'style', STYLES[this.scene?.dimension || 2]).name('style')
       .onChange(() => this.applyView() || this.writeUrl());
     viewF.add(this.view, 'autoRange').name('auto range (5-99%; centred: 99%)').onChange(() => this.writeUrl());
     this.rangeGui = [

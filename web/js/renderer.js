@@ -1,5 +1,6 @@
-// WebGL2 renderer: particles as round point sprites (2D), a kernel-splatted continuous field (2D), and shaded
-// sphere impostors with an orbit camera (3D). Colours come from a 256x1 colour-map texture indexed by the
+// WebGL2 renderer: particles as round point sprites (2D), a kernel-splatted continuous field (2D), shaded
+// sphere impostors with an orbit camera (3D), and a liquid surface (2D: the thresholded kernel sum; 3D:
+// screen-space fluid rendering; docs/web.md, Views). Colours come from a 256x1 colour-map texture indexed by the
 // particle field normalised to the current range, so a frame costs two buffer uploads and a few draw calls.
 import { colormapTable, defaultColormap } from './colormaps.js';
 
@@ -114,6 +115,179 @@ void main() {
   o_color = vec4(base * (0.3 + 0.7 * diffuse) + vec3(0.35 * spec), 1.0);
 }`;
 
+// Liquid view, 2D: the splatted sum V W (FS_SPLAT) thresholded at u_level of its rest value (1) is the liquid;
+// inside, the Shepard-normalised field is colour-mapped; a darker line of u_outline pixels marks the level
+// set. The signed distance to the level set comes from the sum's screen-space gradient.
+const FS_LIQUID_2D = `#version 300 es
+precision highp float;
+uniform sampler2D u_sum;
+uniform sampler2D u_cmap;
+uniform float u_level;
+uniform float u_outline;  // outline width (px)
+in vec2 v_uv;
+out vec4 o_color;
+void main() {
+  vec4 s = texture(u_sum, v_uv);
+  float g = s.g;
+  vec2 grad = vec2(dFdx(g), dFdy(g));
+  float dist = (g - u_level) / max(length(grad), 1e-5);   // px inside the surface (negative: outside)
+  if (dist < -1.0) discard;
+  float t = s.r / max(s.g, 1e-6);
+  vec3 c = texture(u_cmap, vec2(clamp(t, 0.0, 1.0) * (255.0 / 256.0) + 0.5 / 256.0, 0.5)).rgb;
+  c = mix(c * 0.35, c, smoothstep(u_outline - 0.5, u_outline + 0.5, dist));
+  o_color = vec4(c, clamp(dist + 1.0, 0.0, 1.0));
+}`;
+
+// Liquid view, 3D (screen-space fluid rendering, van der Laan, Green & Sainz 2009). Pass 1: each particle
+// as a sphere splat writes its eye-space depth (m, > 0; 0 is empty) and the hardware depth, so the nearest
+// surface wins and obstacles in front hide the liquid.
+const FS_LIQUID_DEPTH = `#version 300 es
+precision highp float;
+uniform mat4 u_proj;
+uniform float u_radius;
+in float v_t;
+in vec3 v_center;
+out vec4 o_depth;
+void main() {
+  vec2 d = gl_PointCoord * 2.0 - 1.0;
+  d.y = -d.y;
+  float r2 = dot(d, d);
+  if (r2 > 1.0) discard;
+  vec3 p = v_center + vec3(d, sqrt(1.0 - r2)) * u_radius;
+  vec4 clip = u_proj * vec4(p, 1.0);
+  gl_FragDepth = clip.z / clip.w * 0.5 + 0.5;
+  o_depth = vec4(-p.z, 0.0, 0.0, 1.0);
+}`;
+
+// Pass 2: thickness (m), summed additively: every particle spreads its volume over the screen with the 2D
+// cubic spline of support u_radius, so the sum is smooth and its integral is the liquid's volume.
+const FS_LIQUID_THICKNESS = `#version 300 es
+precision highp float;
+uniform float u_radius;
+uniform float u_volume;   // particle volume, spacing^3 (m^3)
+in float v_t;
+in vec3 v_center;
+out vec4 o_thick;
+void main() {
+  vec2 d = gl_PointCoord * 2.0 - 1.0;
+  float q = length(d) * 2.0;
+  if (q >= 2.0) discard;
+  float h = 0.5 * u_radius;
+  float w = q < 1.0 ? 1.0 - 1.5 * q * q + 0.75 * q * q * q : 0.25 * (2.0 - q) * (2.0 - q) * (2.0 - q);
+  o_thick = vec4(u_volume * w * 10.0 / (7.0 * 3.14159265 * h * h), 0.0, 0.0, 0.0);
+}`;
+
+// Pass 3, run horizontally and vertically (twice): the narrow-range filter of Truong & Yuksel (2018), a 1D
+// Gaussian over the depth whose samples are kept within u_mu of the centre's depth: samples farther behind
+// (another layer) are left out, samples in front are clamped to the range, so silhouettes stay sharp while
+// the bumps of the spheres are smoothed away. The radius is u_worldRadius projected at the centre's depth.
+const FS_LIQUID_FILTER = `#version 300 es
+precision highp float;
+uniform sampler2D u_depth;
+uniform ivec2 u_dir;
+uniform float u_worldRadius;  // filter radius (m)
+uniform float u_pxPerMetre;   // pixels per metre at unit depth
+uniform float u_mu;           // depth range kept around the centre (m)
+out vec4 o_depth;
+void main() {
+  ivec2 px = ivec2(gl_FragCoord.xy);
+  ivec2 hi = textureSize(u_depth, 0) - 1;
+  float z0 = texelFetch(u_depth, px, 0).r;
+  if (z0 <= 0.0) { o_depth = vec4(0.0); return; }
+  float r = min(16.0, u_worldRadius * u_pxPerMetre / z0);
+  int n = int(ceil(r));
+  float inv2s2 = 1.0 / (2.0 * max(0.25 * r * r, 0.25));
+  float sum = 0.0, wsum = 0.0;
+  for (int i = -n; i <= n; ++i) {
+    float z = texelFetch(u_depth, clamp(px + u_dir * i, ivec2(0), hi), 0).r;
+    if (z <= 0.0 || z > z0 + u_mu) continue;
+    z = max(z, z0 - u_mu);
+    float w = exp(-float(i * i) * inv2s2);
+    sum += w * z;
+    wsum += w;
+  }
+  o_depth = vec4(sum / wsum, 0.0, 0.0, 1.0);
+}`;
+
+// Pass 4: normals from the smoothed depth (the smaller of the one-sided differences, so edges do not bend),
+// Schlick's Fresnel between the reflected sky gradient and the refracted background (offset along the normal,
+// attenuated by Beer-Lambert absorption over the thickness, plus the light the liquid scatters back), and a
+// highlight. Writes the liquid's depth so the tank's wire frame is hidden behind it.
+const FS_LIQUID_SHADE = `#version 300 es
+precision highp float;
+uniform sampler2D u_scene;
+uniform sampler2D u_depth;
+uniform sampler2D u_thick;
+uniform mat4 u_proj;
+uniform mat3 u_camToWorld;
+uniform vec3 u_absorb;     // absorption coefficients (1/m)
+uniform float u_refract;   // refraction offset (uv per unit normal)
+out vec4 o_color;
+vec3 viewPos(vec2 px, float z, vec2 size) {
+  vec2 ndc = px / size * 2.0 - 1.0;
+  return vec3(ndc.x * z / u_proj[0][0], ndc.y * z / u_proj[1][1], -z);
+}
+vec3 sky(vec3 d) {
+  float y = d.y;
+  vec3 up = mix(vec3(0.78, 0.86, 0.94), vec3(0.32, 0.5, 0.78), clamp(y, 0.0, 1.0));
+  vec3 down = mix(vec3(0.5, 0.52, 0.55), vec3(0.2, 0.21, 0.23), clamp(-y * 3.0, 0.0, 1.0));
+  return y >= 0.0 ? up : down;
+}
+void main() {
+  ivec2 px = ivec2(gl_FragCoord.xy);
+  ivec2 hi = textureSize(u_depth, 0) - 1;
+  vec2 size = vec2(textureSize(u_depth, 0));
+  vec3 bg = texelFetch(u_scene, px, 0).rgb;
+  float z0 = texelFetch(u_depth, px, 0).r;
+  if (z0 <= 0.0) { o_color = vec4(bg, 1.0); gl_FragDepth = 1.0; return; }
+  vec2 c = vec2(px) + 0.5;
+  vec3 p = viewPos(c, z0, size);
+  float zr = texelFetch(u_depth, min(px + ivec2(1, 0), hi), 0).r, zl = texelFetch(u_depth, max(px - ivec2(1, 0), 0), 0).r;
+  float zu = texelFetch(u_depth, min(px + ivec2(0, 1), hi), 0).r, zd = texelFetch(u_depth, max(px - ivec2(0, 1), 0), 0).r;
+  vec3 dr = zr > 0.0 ? viewPos(c + vec2(1, 0), zr, size) - p : vec3(1e9);
+  vec3 dl = zl > 0.0 ? p - viewPos(c - vec2(1, 0), zl, size) : vec3(1e9);
+  vec3 du = zu > 0.0 ? viewPos(c + vec2(0, 1), zu, size) - p : vec3(1e9);
+  vec3 dd = zd > 0.0 ? p - viewPos(c - vec2(0, 1), zd, size) : vec3(1e9);
+  vec3 ddx = abs(dr.z) < abs(dl.z) ? dr : dl;
+  vec3 ddy = abs(du.z) < abs(dd.z) ? du : dd;
+  vec3 n = (ddx.x > 1e8 || ddy.x > 1e8) ? vec3(0.0, 0.0, 1.0) : normalize(cross(ddx, ddy));
+  vec3 v = normalize(-p);
+  float th = texelFetch(u_thick, px, 0).r;
+  vec3 T = exp(-u_absorb * th);
+  vec2 uv = c / size + n.xy * u_refract * min(th * 8.0, 1.0);
+  vec3 lv = normalize(vec3(0.35, 0.6, 1.0));
+  vec3 scatter = vec3(0.16, 0.5, 0.72) * (0.45 + 0.55 * max(dot(n, lv), 0.0));
+  vec3 refr = texture(u_scene, uv).rgb * T + scatter * (1.0 - T);
+  vec3 refl = sky(u_camToWorld * reflect(-v, n));
+  float F = 0.02 + 0.98 * pow(1.0 - max(dot(n, v), 0.0), 5.0);
+  float spec = pow(max(dot(reflect(-lv, n), v), 0.0), 120.0);
+  o_color = vec4(mix(refr, refl, F) + vec3(0.6 * spec), 1.0);
+  vec4 clip = u_proj * vec4(p, 1.0);
+  gl_FragDepth = clip.z / clip.w * 0.5 + 0.5;
+}`;
+
+// Tank floor under the 3D liquid view: a checker board of u_tile squares, for the refraction to show.
+const VS_FLOOR = `#version 300 es
+layout(location = 0) in vec3 a_pos;
+uniform mat4 u_view;
+uniform mat4 u_proj;
+out vec3 v_world;
+void main() {
+  v_world = a_pos;
+  gl_Position = u_proj * u_view * vec4(a_pos, 1.0);
+}`;
+
+const FS_FLOOR = `#version 300 es
+precision highp float;
+uniform float u_tile;
+in vec3 v_world;
+out vec4 o_color;
+void main() {
+  vec2 cell = floor(v_world.xz / u_tile);
+  float k = mod(cell.x + cell.y, 2.0);
+  o_color = vec4(mix(vec3(0.42, 0.44, 0.47), vec3(0.72, 0.73, 0.74), k), 1.0);
+}`;
+
 const VS_LINES = `#version 300 es
 layout(location = 0) in vec3 a_pos;
 uniform mat4 u_view;
@@ -180,6 +354,13 @@ const mat4 = {
   },
 };
 
+// Liquid view tuning, in particle spacings where a length: the 2D fill level (fraction of the rest sum V W),
+// the 3D splat radius, the depth filter's radius and depth range (docs/web.md, Views).
+const LIQUID_LEVEL_2D = 0.5;
+const LIQUID_RADIUS = 0.6;
+const LIQUID_FILTER_RADIUS = 3.0;
+const LIQUID_FILTER_RANGE = 3.0;
+
 /// Draws one scene on a canvas; owns all GL objects.
 export class Renderer {
   constructor(canvas) {
@@ -193,6 +374,15 @@ export class Renderer {
     this.resolve = program(gl, VS_QUAD, FS_RESOLVE);
     this.spheres = program(gl, VS_SPHERES, FS_SPHERES);
     this.lines = program(gl, VS_LINES, FS_LINES);
+    this.liquid2d = program(gl, VS_QUAD, FS_LIQUID_2D);
+    this.liquidDepth = program(gl, VS_SPHERES, FS_LIQUID_DEPTH);
+    this.liquidThickness = program(gl, VS_SPHERES, FS_LIQUID_THICKNESS);
+    this.liquidFilter = program(gl, VS_QUAD, FS_LIQUID_FILTER);
+    this.liquidShade = program(gl, VS_QUAD, FS_LIQUID_SHADE);
+    this.floor = program(gl, VS_FLOOR, FS_FLOOR);
+    this.floorVao = gl.createVertexArray();
+    this.floorBuf = gl.createBuffer();
+    this.liquidTargets = null;
     this.cmapTex = gl.createTexture();
     this.setColormap(defaultColormap);
     this.fluidVao = gl.createVertexArray();
@@ -248,8 +438,17 @@ export class Renderer {
     gl.bufferData(gl.ARRAY_BUFFER, boxEdges(scene.domain), gl.STATIC_DRAW);
     gl.enableVertexAttribArray(0);
     gl.vertexAttribPointer(0, 3, gl.FLOAT, false, 0, 0);
-    gl.bindVertexArray(null);
     const mn = scene.domain.min, mx = scene.domain.max;
+    if (dim === 3) {
+      const y = mn[1];
+      gl.bindVertexArray(this.floorVao);
+      gl.bindBuffer(gl.ARRAY_BUFFER, this.floorBuf);
+      gl.bufferData(gl.ARRAY_BUFFER, new Float32Array([mn[0], y, mn[2], mx[0], y, mn[2], mx[0], y, mx[2],
+        mn[0], y, mn[2], mx[0], y, mx[2], mn[0], y, mx[2]]), gl.STATIC_DRAW);
+      gl.enableVertexAttribArray(0);
+      gl.vertexAttribPointer(0, 3, gl.FLOAT, false, 0, 0);
+    }
+    gl.bindVertexArray(null);
     this.camera.target = [(mn[0] + mx[0]) / 2, (mn[1] + mx[1]) / 2, ((mn[2] || 0) + (mx[2] || 0)) / 2];
     this.camera.distance = 1.9 * Math.hypot(mx[0] - mn[0], mx[1] - mn[1], (mx[2] || 0) - (mn[2] || 0));
     this.count = 0;
@@ -386,6 +585,64 @@ export class Renderer {
     return this.floatTargets;
   }
 
+  /// Whether the liquid view is available here (it renders into float textures: EXT_color_buffer_float).
+  get liquidAvailable() {
+    return this.floatTargets;
+  }
+
+  /// The 3D liquid view's render targets at w x h: the background (RGBA8 + depth), the eye depth and a
+  /// scratch copy for the filter (R32F) and the thickness (R16F, blended additively). Null if incomplete.
+  ensureLiquidTargets(w, h) {
+    const gl = this.gl;
+    const t = this.liquidTargets;
+    if (t && t.w === w && t.h === h) return t;
+    if (t) {
+      [t.scene, t.depth, t.tmp, t.thick].forEach((x) => gl.deleteTexture(x));
+      [t.sceneFbo, t.depthFbo, t.tmpFbo, t.thickFbo].forEach((x) => gl.deleteFramebuffer(x));
+      gl.deleteRenderbuffer(t.zbuf);
+    }
+    const tex = (internal, format, type, filter) => {
+      const x = gl.createTexture();
+      gl.bindTexture(gl.TEXTURE_2D, x);
+      gl.texImage2D(gl.TEXTURE_2D, 0, internal, w, h, 0, format, type, null);
+      gl.texParameteri(gl.TEXTURE_2D, gl.TEXTURE_MIN_FILTER, filter);
+      gl.texParameteri(gl.TEXTURE_2D, gl.TEXTURE_MAG_FILTER, filter);
+      gl.texParameteri(gl.TEXTURE_2D, gl.TEXTURE_WRAP_S, gl.CLAMP_TO_EDGE);
+      gl.texParameteri(gl.TEXTURE_2D, gl.TEXTURE_WRAP_T, gl.CLAMP_TO_EDGE);
+      return x;
+    };
+    const zbuf = gl.createRenderbuffer();
+    gl.bindRenderbuffer(gl.RENDERBUFFER, zbuf);
+    gl.renderbufferStorage(gl.RENDERBUFFER, gl.DEPTH_COMPONENT24, w, h);
+    let ok = true;
+    const fbo = (color, depth) => {
+      const f = gl.createFramebuffer();
+      gl.bindFramebuffer(gl.FRAMEBUFFER, f);
+      gl.framebufferTexture2D(gl.FRAMEBUFFER, gl.COLOR_ATTACHMENT0, gl.TEXTURE_2D, color, 0);
+      if (depth) gl.framebufferRenderbuffer(gl.FRAMEBUFFER, gl.DEPTH_ATTACHMENT, gl.RENDERBUFFER, depth);
+      ok = ok && gl.checkFramebufferStatus(gl.FRAMEBUFFER) === gl.FRAMEBUFFER_COMPLETE;
+      return f;
+    };
+    const n = {
+      w, h, zbuf,
+      scene: tex(gl.RGBA8, gl.RGBA, gl.UNSIGNED_BYTE, gl.LINEAR),
+      depth: tex(gl.R32F, gl.RED, gl.FLOAT, gl.NEAREST),
+      tmp: tex(gl.R32F, gl.RED, gl.FLOAT, gl.NEAREST),
+      thick: tex(gl.R16F, gl.RED, gl.HALF_FLOAT, gl.NEAREST),
+    };
+    n.sceneFbo = fbo(n.scene, zbuf);
+    n.depthFbo = fbo(n.depth, zbuf);
+    n.tmpFbo = fbo(n.tmp, null);
+    n.thickFbo = fbo(n.thick, null);
+    gl.bindFramebuffer(gl.FRAMEBUFFER, null);
+    this.liquidTargets = n;
+    if (!ok) {
+      this.floatTargets = false;
+      return null;
+    }
+    return n;
+  }
+
   render() {
     const gl = this.gl;
     this.resize();
@@ -407,7 +664,8 @@ export class Renderer {
     const s = this.layout2d();
     const size = Math.max(1.5, this.scene.spacing * s * this.view.pointScale);
     gl.disable(gl.DEPTH_TEST);
-    if (this.view.style === 'continuous' && this.floatTargets && this.count > 0) {
+    const style = this.view.style;
+    if ((style === 'continuous' || style === 'liquid') && this.floatTargets && this.count > 0) {
       const scale = 0.5;
       const w = Math.max(1, Math.round(this.canvas.width * scale)), h = Math.max(1, Math.round(this.canvas.height * scale));
       const target = this.ensureSumTarget(w, h);
@@ -430,12 +688,16 @@ export class Renderer {
         gl.bindFramebuffer(gl.FRAMEBUFFER, null);
         gl.viewport(0, 0, this.canvas.width, this.canvas.height);
         gl.blendFunc(gl.SRC_ALPHA, gl.ONE_MINUS_SRC_ALPHA);
-        const rp = this.resolve;
+        const rp = style === 'liquid' ? this.liquid2d : this.resolve;
         gl.useProgram(rp.p);
         gl.activeTexture(gl.TEXTURE1);
         gl.bindTexture(gl.TEXTURE_2D, target.tex);
         gl.uniform1i(rp.u.u_sum, 1);
         gl.uniform1i(rp.u.u_cmap, 0);
+        if (style === 'liquid') {
+          gl.uniform1f(rp.u.u_level, LIQUID_LEVEL_2D);
+          gl.uniform1f(rp.u.u_outline, 1.5 * this.dpr);
+        }
         gl.activeTexture(gl.TEXTURE0);
         gl.bindVertexArray(this.emptyVao);
         gl.drawArrays(gl.TRIANGLES, 0, 3);
@@ -468,6 +730,13 @@ export class Renderer {
   render3d(lo, hi) {
     const gl = this.gl;
     this.layout3d();
+    if (this.view.style === 'liquid' && this.floatTargets && this.count > 0) {
+      const t = this.ensureLiquidTargets(this.canvas.width, this.canvas.height);
+      if (t) {
+        this.renderLiquid3d(t);
+        return;
+      }
+    }
     gl.enable(gl.DEPTH_TEST);
     gl.depthFunc(gl.LESS);
     const radius = 0.5 * this.scene.spacing * this.view.pointScale;
@@ -489,6 +758,13 @@ export class Renderer {
       gl.bindVertexArray(this.boundaryVao);
       gl.drawArrays(gl.POINTS, 0, this.boundaryCount);
     }
+    this.drawBox();
+    gl.bindVertexArray(null);
+    gl.disable(gl.DEPTH_TEST);
+  }
+
+  drawBox() {
+    const gl = this.gl;
     const lp = this.lines;
     gl.useProgram(lp.p);
     gl.uniformMatrix4fv(lp.u.u_view, false, this.viewM);
@@ -496,6 +772,109 @@ export class Renderer {
     gl.uniform4f(lp.u.u_color, 0.7, 0.72, 0.76, 1);
     gl.bindVertexArray(this.boxVao);
     gl.drawArrays(gl.LINES, 0, 24);
+  }
+
+  /// Sphere-splat point sprites of the fluid (or boundary) particles with program `sp`.
+  drawSpheres(sp, radius, vao, count) {
+    const gl = this.gl;
+    gl.useProgram(sp.p);
+    gl.uniformMatrix4fv(sp.u.u_view, false, this.viewM);
+    gl.uniformMatrix4fv(sp.u.u_proj, false, this.projM);
+    gl.uniform1f(sp.u.u_radius, radius);
+    gl.uniform1f(sp.u.u_viewportH, this.canvas.height);
+    gl.bindVertexArray(vao);
+    gl.drawArrays(gl.POINTS, 0, count);
+  }
+
+  /// 3D liquid view: background (floor, obstacles, box) to a texture, liquid depth and thickness, the
+  /// depth filtered in two separable rounds, then shading onto the canvas and the box's edges on top.
+  renderLiquid3d(t) {
+    const gl = this.gl;
+    const sc = this.scene;
+    const mn = sc.domain.min, mx = sc.domain.max;
+    const extent = Math.hypot(mx[0] - mn[0], mx[1] - mn[1], mx[2] - mn[2]);
+    const radius = LIQUID_RADIUS * sc.spacing * this.view.pointScale;
+    gl.viewport(0, 0, t.w, t.h);
+    // Background.
+    gl.bindFramebuffer(gl.FRAMEBUFFER, t.sceneFbo);
+    gl.clearColor(0.07, 0.08, 0.1, 1);
+    gl.clear(gl.COLOR_BUFFER_BIT | gl.DEPTH_BUFFER_BIT);
+    gl.enable(gl.DEPTH_TEST);
+    gl.depthFunc(gl.LESS);
+    const fp = this.floor;
+    gl.useProgram(fp.p);
+    gl.uniformMatrix4fv(fp.u.u_view, false, this.viewM);
+    gl.uniformMatrix4fv(fp.u.u_proj, false, this.projM);
+    gl.uniform1f(fp.u.u_tile, Math.max(mx[0] - mn[0], mx[2] - mn[2]) / 10);
+    gl.bindVertexArray(this.floorVao);
+    gl.drawArrays(gl.TRIANGLES, 0, 6);
+    if (this.view.showBoundary && this.boundaryCount > 0) {
+      gl.useProgram(this.spheres.p);
+      gl.uniform2f(this.spheres.u.u_range, 0, 1);
+      gl.uniform1i(this.spheres.u.u_cmap, 0);
+      gl.uniform4f(this.spheres.u.u_solid, 0.6, 0.62, 0.65, 1);
+      this.drawSpheres(this.spheres, 0.5 * sc.spacing * this.view.pointScale, this.boundaryVao, this.boundaryCount);
+    }
+    this.drawBox();
+    // Eye-space depth of the nearest liquid surface, behind the background's depth.
+    gl.bindFramebuffer(gl.FRAMEBUFFER, t.depthFbo);
+    gl.clearColor(0, 0, 0, 0);
+    gl.clear(gl.COLOR_BUFFER_BIT);
+    this.drawSpheres(this.liquidDepth, radius, this.fluidVao, this.count);
+    gl.disable(gl.DEPTH_TEST);
+    // Thickness.
+    gl.bindFramebuffer(gl.FRAMEBUFFER, t.thickFbo);
+    gl.clear(gl.COLOR_BUFFER_BIT);
+    gl.enable(gl.BLEND);
+    gl.blendFunc(gl.ONE, gl.ONE);
+    gl.useProgram(this.liquidThickness.p);
+    gl.uniform1f(this.liquidThickness.u.u_volume, sc.spacing ** 3);
+    this.drawSpheres(this.liquidThickness, 2 * sc.spacing, this.fluidVao, this.count);
+    gl.disable(gl.BLEND);
+    // Depth smoothing: horizontal into tmp, vertical back, twice.
+    const flt = this.liquidFilter;
+    gl.useProgram(flt.p);
+    gl.uniform1f(flt.u.u_worldRadius, LIQUID_FILTER_RADIUS * sc.spacing);
+    gl.uniform1f(flt.u.u_pxPerMetre, 0.5 * t.h * this.projM[5]);
+    gl.uniform1f(flt.u.u_mu, LIQUID_FILTER_RANGE * sc.spacing);
+    gl.uniform1i(flt.u.u_depth, 1);
+    gl.bindVertexArray(this.emptyVao);
+    gl.activeTexture(gl.TEXTURE1);
+    for (let round = 0; round < 2; ++round) {
+      gl.bindFramebuffer(gl.FRAMEBUFFER, t.tmpFbo);
+      gl.bindTexture(gl.TEXTURE_2D, t.depth);
+      gl.uniform2i(flt.u.u_dir, 1, 0);
+      gl.drawArrays(gl.TRIANGLES, 0, 3);
+      gl.bindFramebuffer(gl.FRAMEBUFFER, t.depthFbo);
+      gl.bindTexture(gl.TEXTURE_2D, t.tmp);
+      gl.uniform2i(flt.u.u_dir, 0, 1);
+      gl.drawArrays(gl.TRIANGLES, 0, 3);
+    }
+    // Shading onto the canvas, with the liquid's depth for the box drawn after.
+    gl.bindFramebuffer(gl.FRAMEBUFFER, null);
+    gl.viewport(0, 0, this.canvas.width, this.canvas.height);
+    const sh = this.liquidShade;
+    gl.useProgram(sh.p);
+    gl.bindTexture(gl.TEXTURE_2D, t.depth);
+    gl.activeTexture(gl.TEXTURE2);
+    gl.bindTexture(gl.TEXTURE_2D, t.scene);
+    gl.activeTexture(gl.TEXTURE3);
+    gl.bindTexture(gl.TEXTURE_2D, t.thick);
+    gl.activeTexture(gl.TEXTURE0);
+    gl.uniform1i(sh.u.u_depth, 1);
+    gl.uniform1i(sh.u.u_scene, 2);
+    gl.uniform1i(sh.u.u_thick, 3);
+    gl.uniformMatrix4fv(sh.u.u_proj, false, this.projM);
+    const v = this.viewM;   // camera-to-world rotation: the transpose of the view matrix's rotation
+    gl.uniformMatrix3fv(sh.u.u_camToWorld, false, [v[0], v[4], v[8], v[1], v[5], v[9], v[2], v[6], v[10]]);
+    const k = 1 / (0.08 * extent);   // absorption scaled to the tank so small and large tanks read alike
+    gl.uniform3f(sh.u.u_absorb, 2.2 * k, 0.9 * k, 0.45 * k);
+    gl.uniform1f(sh.u.u_refract, 0.03);
+    gl.enable(gl.DEPTH_TEST);
+    gl.depthFunc(gl.ALWAYS);
+    gl.drawArrays(gl.TRIANGLES, 0, 3);
+    gl.depthFunc(gl.LESS);
+    this.drawBox();
     gl.bindVertexArray(null);
     gl.disable(gl.DEPTH_TEST);
   }
