@@ -108,6 +108,15 @@ describe('threads build (cross-origin isolated)', () => {
     await shot(page, 'threads_continuous_pressure');
     assert.ok(differingFraction(d, e) > 0.01, 'particles -> continuous field did not change the picture');
     assert.ok(coveredFraction(e) > 0.05, 'continuous field view is empty');
+    await page.evaluate(() => window.rivulet.set('view.style', 'liquid'));
+    await frames(page, 6);
+    const g = await canvasPixels(page);
+    await shot(page, 'threads_liquid_2d_pressure');
+    record('liquid_2d', { diffFromParticles: differingFraction(d, g), coveredParticles: coveredFraction(d), covered: coveredFraction(g) });
+    // The filled surface closes the gaps between the particle dots, so it covers at least as much as the
+    // dots (less a margin for the outline), and no more than the tank.
+    assert.ok(differingFraction(d, g) > 0.01, 'particles -> liquid did not change the picture');
+    assert.ok(coveredFraction(g) > 0.9 * coveredFraction(d) && coveredFraction(g) < 0.9, `2D liquid covers ${coveredFraction(g)}`);
     await page.evaluate(async () => {
       await window.rivulet.set('view.style', 'particles');
       await window.rivulet.set('view.colormap', 'coolwarm');
@@ -187,6 +196,16 @@ describe('threads build (cross-origin isolated)', () => {
     const b = await canvasPixels(page);
     await shot(page, 'scene_3d_orbited');
     assert.ok(differingFraction(a, b) > 0.01, 'the 3D view did not change after an orbit drag');
+    await page.evaluate(() => window.rivulet.set('view.style', 'liquid'));
+    await frames(page, 4);
+    const c = await canvasPixels(page);
+    await shot(page, 'scene_3d_liquid');
+    await page.evaluate(() => window.rivulet.set('view.style', 'particles'));
+    record('liquid_3d', { diffFromParticles: differingFraction(b, c), coveredParticles: coveredFraction(b), covered: coveredFraction(c) });
+    // The surface replaces the shaded spheres (a changed picture) and adds the floor under the tank: it
+    // covers at least what the spheres did, and not the whole canvas.
+    assert.ok(differingFraction(b, c) > 0.01, 'particles -> 3D liquid did not change the picture');
+    assert.ok(coveredFraction(c) > 0.9 * coveredFraction(b) && coveredFraction(c) < 0.9, `3D liquid covers ${coveredFraction(c)}`);
     await page.evaluate(() => window.rivulet.resume());
     noErrors(page);
   });
@@ -270,7 +289,7 @@ describe('threads build (cross-origin isolated)', () => {
 describe('URL state', () => {
   it('restores the scene, parameters and view from the query', async () => {
     const q = '?scene=drop_2d&particle_spacing=0.01&fluid.viscosity.alpha=0.05&solver.name=wcsph' +
-      '&view.field=pressure&view.colormap=turbo';
+      '&view.field=pressure&view.colormap=turbo&view.style=liquid';
     const page = await openPage(browser.context, isolated.url + q);
     await waitSteps(page, 3);
     const s = await page.evaluate(() => window.rivulet.stats());
@@ -281,6 +300,7 @@ describe('URL state', () => {
     assert.equal(v['solver.name'], 'wcsph');
     assert.equal(s.field, 'pressure');
     assert.equal(s.colormap, 'turbo');
+    assert.equal(s.style, 'liquid');
     // The controls show the restored values.
     const spacingInput = page.locator('[title^="particle_spacing:"] input').last();
     assert.equal(Number(await spacingInput.inputValue()), 0.01);
