@@ -1,5 +1,5 @@
 // The WebGPU backend on Chromium's software adapter (SwiftShader; docs/web.md, WebGPU): the same steps as
-// the core at a pinned dt, a dam break to t = 0.5 s, and the page's choice of backend (WebGPU where an
+// the core at a pinned dt (summation density and delta-SPH), a dam break to t = 0.5 s, and the page's choice of backend (WebGPU where an
 // adapter exists and the options allow, WebAssembly with a notice otherwise). SwiftShader runs compute on
 // the CPU at a few milliseconds per dispatch, so the scenes are a few hundred particles.
 import assert from 'node:assert/strict';
@@ -77,6 +77,30 @@ describe('WebGPU backend', () => {
     });
   }
 
+  it("takes the core's delta-SPH steps: pressure_wave_2d, 40 steps of 20 us", async () => {
+    // Continuity density with the hydrostatic delta-SPH term (fluid.density_diffusion = 0.1), from the core's
+    // hydrostatic start density; dt_max below the CFL and acceleration steps, so both take 20 us per step.
+    const spacing = 0.0125, steps = 40;
+    const o = { particle_spacing: spacing, 'solver.dt_max': 2e-5 };
+    const gpu = await stepped('webgpu', 'pressure_wave_2d', o, steps);
+    const cpu = await stepped('wasm', 'pressure_wave_2d', o, steps);
+    assert.equal(gpu.s.backend, 'webgpu');
+    assert.equal(gpu.s.notice, '');
+    assert.equal(cpu.s.backend, 'wasm');
+    assert.equal(gpu.s.step, cpu.s.step);
+    assert.ok(Math.abs(gpu.s.time - cpu.s.time) < 1e-9, `time ${gpu.s.time} vs ${cpu.s.time}`);
+    const d = compare(cpu, gpu);
+    record('webgpu_vs_wasm_pressure_wave_2d', { n: gpu.n, steps, ...d });
+    // Float32 sums in another order differ by ~1e-6 of rho0 per step; the continuity density integrates
+    // them, so after 40 steps by at most ~4e-5 of rho0 (without the diffusion term the densities differ by
+    // ~10 kg/m^3 here); positions move by far less than 1e-4 of the spacing.
+    assert.ok(d.dx < 1e-4 * spacing, `positions differ by ${d.dx} m`);
+    assert.ok(d.drho < 1e-4 * 1000, `densities differ by ${d.drho} kg/m^3`);
+    // dp/drho = c0^2 (rho / rho0)^6 <= 900 * 1.13^6 = 1870 m^2/s^2 up to 13% compression: the density
+    // tolerance in pressure.
+    assert.ok(d.dp < 1870 * 0.1, `pressures differ by ${d.dp} Pa (largest ${d.pmax} Pa)`);
+  });
+
   it('runs a dam break to t = 0.5 s without blow-up, inside the walls, never gaining energy', async () => {
     const o = { scene: 'dam_break_2d', particle_spacing: 0.02, 'fluid.eos.speed_of_sound': 15, 'solver.name': 'wcsph', backend: 'webgpu' };
     const page = await openPage(browser.context, `${server.url}?${query(o)}`);
@@ -147,8 +171,13 @@ describe('WebGPU backend', () => {
     const f = await page.evaluate(() => window.rivulet.stats());
     assert.equal(f.backend, 'wasm');
     assert.match(f.notice, /solver dfsph/);
+    // delta-SPH (pressure_wave_2d: fluid.density_diffusion = 0.1) runs on the GPU.
     await page.evaluate(() => window.rivulet.load('pressure_wave_2d'));
-    assert.match(await page.evaluate(() => window.rivulet.stats().notice), /delta-SPH/);
+    const pw = await page.evaluate(() => window.rivulet.stats());
+    assert.equal(pw.backend, 'webgpu');
+    assert.equal(pw.notice, '');
+    await page.waitForFunction(() => window.rivulet.stats().step > 0, null, { timeout: 60000, polling: 100 });
+    assert.equal(await page.evaluate(() => window.rivulet.stats().failed), null);
     assert.deepEqual(page.errors, []);
     await page.close();
     const w = await openPage(browser.context, `${server.url}?scene=dam_break_2d&solver.name=wcsph&backend=wasm`);

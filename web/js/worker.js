@@ -96,6 +96,7 @@ function gpuArrays(setup) {
   return {
     positions: new Float32Array(heap, sim.positionsPtr(), n * dim),
     velocities: new Float32Array(heap, sim.velocitiesPtr(), n * dim),
+    densities: new Float32Array(heap, sim.densitiesPtr(), n),
     ids: new Uint32Array(heap, sim.idsPtr(), n),
     boundary: new Float32Array(heap, sim.boundaryPtr(), nb * dim),
     volume: model(0), restFluidPart: model(1), gain: model(2), hydrostaticOffset: model(3),

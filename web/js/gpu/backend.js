@@ -19,7 +19,6 @@ export { GPU_FIELDS };
 export function unsupported(setup) {
   const missing = [];
   if (setup.solver.name !== 'wcsph') missing.push(`solver ${setup.solver.name}`);
-  if (setup.densityDiffusion > 0) missing.push('delta-SPH (fluid.density_diffusion)');
   if (setup.viscosity.model === 'laminar') missing.push('laminar viscosity');
   if (setup.viscosity.model === 'none') missing.push('viscosity model none');
   if (setup.viscosity.xsph > 0) missing.push('XSPH (fluid.viscosity.xsph)');
@@ -30,8 +29,10 @@ export function unsupported(setup) {
 
 const STATE_BYTES = 32, STATS_BYTES = 32, LOG_BYTES = MAX_BATCH * 4;
 
-/// One scene on the GPU. `arrays`: positions, velocities (count * dim), ids (count), boundary positions
-/// (boundaryCount * dim) and the boundary model (volume, restFluidPart, gain, hydrostaticOffset).
+/// One scene on the GPU. `arrays`: positions, velocities (count * dim), densities, ids (count), boundary
+/// positions (boundaryCount * dim) and the boundary model (volume, restFluidPart, gain, hydrostaticOffset).
+/// With delta-SPH the densities are the state the GPU continues from (at step 0 the core's hydrostatic
+/// start density); with summation density they are recomputed.
 export class GpuSimulation {
   constructor(device, setup, arrays) {
     this.device = device;
@@ -63,7 +64,7 @@ export class GpuSimulation {
     const b = (this.b = {
       params: buf(P.size * 4, 'params', GPUBufferUsage.UNIFORM | GPUBufferUsage.COPY_DST),
       pos: buf(n * 16, 'pos'), vel: buf(n * 16, 'vel'), posSorted: buf(n * 16, 'posSorted'), velSorted: buf(n * 16, 'velSorted'),
-      acc: buf(n * 16, 'acc'), rhoP: buf(n * 8, 'rhoP'), count: buf(n * 4, 'count'), keys: buf(n * 8, 'keys'),
+      acc: buf(n * 16, 'acc'), rate: buf(n * 4, 'rate'), rhoP: buf(n * 8, 'rhoP'), count: buf(n * 4, 'count'), keys: buf(n * 8, 'keys'),
       cellCount: buf(this.cells * 4, 'cellCount'), cellStart: buf((this.cells + 1) * 8, 'cellStart'),
       blockSums: buf(Math.ceil(this.cells / 256) * 4, 'blockSums'),
       bpos: buf(Math.max(this.nb, 1) * 16, 'bpos'), bmodel: buf(Math.max(this.nb, 1) * 16, 'bmodel'), bterm: buf(Math.max(this.nb, 1) * 4, 'bterm'),
@@ -82,7 +83,7 @@ export class GpuSimulation {
     device.queue.writeBuffer(b.params, 0, this.paramData);
     const enc = device.createCommandEncoder();
     this.grid.encode(enc);
-    this.wcsph.encode(enc, this.wcsph.densityOnly);
+    this.wcsph.encode(enc, false, this.wcsph.densityOnly);
     device.queue.submit([enc.finish()]);
   }
 
@@ -107,6 +108,7 @@ export class GpuSimulation {
     f[P.visc + 1] = setup.viscosity.boundaryAlpha;
     f[P.visc + 2] = setup.kernelSigma;
     f.set([setup.solver.cfl, setup.solver.dtMin, setup.solver.dtMax, setup.solver.blowupDensityError], P.step);
+    f[P.density] = setup.densityDiffusion;
     this.setup = setup;
     this.paramsDirty = true;
   }
@@ -155,6 +157,7 @@ export class GpuSimulation {
         pos[i * 4 + a] = arrays.positions[i * dim + a];
         vel[i * 4 + a] = arrays.velocities[i * dim + a];
       }
+      vel[i * 4 + 3] = arrays.densities[i];  // the density travels with the velocity, in its w
       ids[i * 4 + 3] = arrays.ids[i];  // the id travels with the position, in its w
     }
     const q = this.device.queue;
@@ -186,7 +189,7 @@ export class GpuSimulation {
     const enc = device.createCommandEncoder();
     for (let s = 0; s < k; ++s) {
       this.grid.encode(enc);
-      this.wcsph.encode(enc);
+      this.wcsph.encode(enc, this.f32[P.density] > 0);
     }
     this.statsPasses.encode(enc);
     let o = 0;

@@ -14,7 +14,7 @@ export const MAX_BATCH = 1024;
 /// Float slots of the parameter block (13 rows of 4; u32 rows are written through a Uint32Array view).
 export const P = {
   gridMin: 0, gridDims: 4, gravity: 8, lower: 12, upper: 16, pointer: 20, pointerVel: 24, counts: 28, eos: 32,
-  visc: 36, step: 40, misc: 44, size: 52,
+  visc: 36, step: 40, misc: 44, density: 48, size: 52,
 };
 
 /// The WGSL prelude for dimension `dim`: the Params struct at group 0 binding 0, the kernel and the grid.
@@ -34,6 +34,7 @@ struct Params {
   visc: vec4<f32>,       // alpha, boundary alpha, kernel sigma, pointer follow rate (1/s)
   step: vec4<f32>,       // cfl, dt_min, dt_max, blow-up density error
   misc: vec4<u32>,       // displayed field, 0, 0, 0
+  density: vec4<f32>,    // delta-SPH coefficient delta (0: summation density), 0, 0, 0
 }
 @group(0) @binding(0) var<uniform> P: Params;
 

@@ -1,14 +1,20 @@
-// The WCSPH step after the grid build, as the core's wcsph solver without delta-SPH takes it
-// (solvers/wcsph_monaghan1994.cpp, world_density.cpp, world_forces.cpp, world_time_step.cpp):
-//   density      rho_i = m sum_j W_ij + rho0 sum_b V_b W_ib, p_i = EoS(rho_i); neighbour count for display
+// The WCSPH step after the grid build, as the core's wcsph solver takes it (solvers/wcsph_monaghan1994.cpp,
+// density_diffusion_fourtakas2019.h, world_density.cpp, world_forces.cpp, world_time_step.cpp):
+//   density      rho_i = m sum_j W_ij + rho0 sum_b V_b W_ib (summation, delta = 0; also kept in vel.w so that
+//                a delta switched on continues from it) or the evolved density in vel.w (continuity,
+//                delta > 0), p_i = EoS(rho_i); neighbour count for display
 //   wallDensity  rho_b = rho0 + s_b (m sum_j W_bj - rest part_b) + offset_b, p_b = max(EoS(rho_b), 0) where
 //                rho_b > rho0, stored as s_b p_b / rho_b^2
 //   forces       gravity, Monaghan's artificial viscosity (fluid and walls, the 0.01 h^2 term), the
 //                symmetric pressure force with the walls' own pressure, the pointer force
 //                (and per workgroup the largest |v|^2, |a|^2 and compression, non-finite accelerations)
 //   finish       dt = min(dt_max, 0.25 sqrt(h / a_max), cfl h / (c0 + v_max)), the blow-up tests, the dt log
-//   integrate    symplectic Euler (v += a dt, x += v dt) and the escape test; undo restores the last good
-//                state when a particle left the domain (finish, or the batch's readback, then stops)
+//   rate         (delta > 0 only) drho_i/dt of the continuity equation with the delta-SPH diffusion term in
+//                the hydrostatic form of Fourtakas et al. (2019), for the drift velocities u = v + dt a and
+//                the present positions: m sum_j u_ij . grad W_ij + rho0 sum_b V_b u_i . grad W_ib + D_i
+//   integrate    symplectic Euler (v += a dt, x += v dt; with delta > 0 rho += dt drho/dt, p = EoS(rho)) and
+//                the escape test; undo restores the last good state when a particle left the domain
+//                (finish, or the batch's readback, then stops)
 // Nothing is read back: dt stays on the GPU (state.dt) and each step's dt goes to the log the frame reads.
 //
 //     const w = new WcsphPasses(device, dim, buffers, n, nb);
@@ -26,8 +32,8 @@ struct State {
   dt: f32, vmax: f32, amax: f32, errmax: f32,
 }`;
 
-/// The WCSPH passes of one step. `b`: params, pos, vel, acc, rhoP, count, cellStart, bpos (w: volume),
-/// bmodel (rest part, gain, offset), bterm, partials (one per WG particles), state, dtLog.
+/// The WCSPH passes of one step. `b`: params, pos, vel (w: density), acc, rhoP, count, cellStart, bpos
+/// (w: volume), bmodel (rest part, gain, offset), bterm, rate, partials (one per WG particles), state, dtLog.
 export class WcsphPasses {
   constructor(device, dim, b, n, nb, cells) {
     const pre = prelude(dim);
@@ -42,6 +48,7 @@ export class WcsphPasses {
 @group(0) @binding(5) var<storage, read_write> count: array<f32>;
 @group(0) @binding(6) var<storage, read> bmodel: array<vec4<f32>>;
 @group(0) @binding(7) var<storage, read_write> bterm: array<f32>;
+@group(0) @binding(8) var<storage, read_write> vel: array<vec4<f32>>;
 @compute @workgroup_size(${WG}) fn main(@builtin(global_invocation_id) g: vec3<u32>) {
   let H2 = P.lower.w * P.lower.w;
   let rho0 = P.eos.x;
@@ -77,7 +84,9 @@ export class WcsphPasses {
     let d = xi - q.xyz;
     let r2 = dot(d, d);
     if (r2 < H2) { bs += q.w * kernelW(sqrt(r2)); k++; }`)}
-  let rho = P.gravity.w * fs + rho0 * bs;
+  var rho = P.gravity.w * fs + rho0 * bs;
+  let v = vel[i];
+  if (P.density.x > 0.0) { rho = v.w; } else { vel[i] = vec4<f32>(v.xyz, rho); }
   rhoP[i] = vec2<f32>(rho, eosPressure(rho));
   count[i] = f32(k) - 1.0;
 }`, 'main', 'wcsph.density');
@@ -202,19 +211,75 @@ var<workgroup> tmp: array<vec4<f32>, ${WG_REDUCE}>;
   dtLog[min(state.steps, ${MAX_BATCH - 1}u)] = dt;
   state.steps = state.steps + 1u;
 }`, 'main', 'wcsph.finish');
+    // With x_ij = x_i - x_j and grad_i W_ij = x_ij F_ij (density_diffusion_fourtakas2019.h):
+    //   D_i = 2 delta h c0 (m / rho0) sum_j (rho_j - rho_i - rho^H_ij) (x_ji . grad_i W_ij) / (r^2 + 0.01 h^2),
+    //   rho^H_ij = rho0 g . (x_j - x_i) / c0^2; fluid pairs only, the neighbour volume m / rho0.
+    const rate = pipeline(device, `${pre}
+${stateStruct(false)}
+@group(0) @binding(1) var<storage, read> pos: array<vec4<f32>>;
+@group(0) @binding(2) var<storage, read> vel: array<vec4<f32>>;
+@group(0) @binding(3) var<storage, read> acc: array<vec4<f32>>;
+@group(0) @binding(4) var<storage, read> cellStart: array<u32>;
+@group(0) @binding(5) var<storage, read> bpos: array<vec4<f32>>;
+@group(0) @binding(6) var<storage, read> state: State;
+@group(0) @binding(7) var<storage, read_write> rate: array<f32>;
+@compute @workgroup_size(${WG}) fn main(@builtin(global_invocation_id) g: vec3<u32>) {
+  let i = g.x;
+  if (i >= P.counts.x || state.code != 0u || P.density.x <= 0.0) { return; }
+  let dt = state.dt;
+  let xi = pos[i].xyz;
+  let ui = vel[i].xyz + acc[i].xyz * dt;  // the integrate pass's drift velocity
+  let rhoI = vel[i].w;
+  let H2 = P.lower.w * P.lower.w;
+  let h = P.upper.w;
+  let m = P.gravity.w;
+  let rho0 = P.eos.x;
+  let c0 = P.eos.y;
+  // g . x_ij rho0 / c0^2 = -rho^H_ij.
+  let head = P.gravity.xyz * (rho0 / (c0 * c0));
+  let eta2 = 0.01 * h * h;
+  var fluid = 0.0;
+  var diffuse = 0.0;
+  var wall = 0.0;
+  ${neighbourLoop('xi', fluidBase, `
+    let q = pos[j];
+    let d = xi - q.xyz;
+    let r2 = dot(d, d);
+    if (r2 < H2 && r2 > 0.0) {
+      let F = kernelF(sqrt(r2));
+      let vj = vel[j];
+      fluid += dot(ui - (vj.xyz + acc[j].xyz * dt), d) * F;
+      // x_ji . x_ij F = -r^2 F.
+      diffuse += (vj.w - rhoI + dot(head, d)) * (-r2 * F) / (r2 + eta2);
+    }`)}
+  ${neighbourLoop('xi', wallBase, `
+    let q = bpos[j];
+    let d = xi - q.xyz;
+    let r2 = dot(d, d);
+    if (r2 < H2 && r2 > 0.0) { wall += dot(ui, d) * kernelF(sqrt(r2)) * q.w; }`)}
+  rate[i] = m * fluid + rho0 * wall + 2.0 * P.density.x * h * c0 * (m / rho0) * diffuse;
+}`, 'main', 'wcsph.rate');
     const integrate = pipeline(device, `${pre}
 ${stateStruct(true)}
 @group(0) @binding(1) var<storage, read_write> pos: array<vec4<f32>>;
 @group(0) @binding(2) var<storage, read_write> vel: array<vec4<f32>>;
 @group(0) @binding(3) var<storage, read> acc: array<vec4<f32>>;
 @group(0) @binding(4) var<storage, read_write> state: State;
+@group(0) @binding(5) var<storage, read> rate: array<f32>;
+@group(0) @binding(6) var<storage, read_write> rhoP: array<vec2<f32>>;
 @compute @workgroup_size(${WG}) fn main(@builtin(global_invocation_id) g: vec3<u32>) {
   let i = g.x;
   if (i >= P.counts.x || state.code != 0u) { return; }
   let dt = state.dt;
   let v = vel[i].xyz + acc[i].xyz * dt;
   let x = pos[i].xyz + v * dt;
-  vel[i] = vec4<f32>(v, 0.0);
+  var rho = vel[i].w;
+  if (P.density.x > 0.0) {
+    // The density's counterpart of the drift, with the state of the new time for the frame.
+    rho += dt * rate[i];
+    rhoP[i] = vec2<f32>(rho, eosPressure(rho));
+  }
+  vel[i] = vec4<f32>(v, rho);
   pos[i] = vec4<f32>(x, pos[i].w);
   // lo <= x <= hi fails for NaN and Inf as well.
   if (!(all(x >= P.lower.xyz) && all(x <= P.upper.xyz))) { atomicStore(&state.escaped, 1u); }
@@ -225,28 +290,39 @@ ${stateStruct(false)}
 @group(0) @binding(2) var<storage, read_write> vel: array<vec4<f32>>;
 @group(0) @binding(3) var<storage, read> acc: array<vec4<f32>>;
 @group(0) @binding(4) var<storage, read> state: State;
+@group(0) @binding(5) var<storage, read> rate: array<f32>;
+@group(0) @binding(6) var<storage, read_write> rhoP: array<vec2<f32>>;
 @compute @workgroup_size(${WG}) fn main(@builtin(global_invocation_id) g: vec3<u32>) {
   let i = g.x;
   if (i >= P.counts.x || state.escaped == 0u || state.code != 0u) { return; }
   let dt = state.dt;
   let v = vel[i].xyz;
+  var rho = vel[i].w;
+  if (P.density.x > 0.0) {
+    rho -= dt * rate[i];
+    rhoP[i] = vec2<f32>(rho, eosPressure(rho));
+  }
   pos[i] = vec4<f32>(pos[i].xyz - v * dt, pos[i].w);
-  vel[i] = vec4<f32>(v - acc[i].xyz * dt, 0.0);
+  vel[i] = vec4<f32>(v - acc[i].xyz * dt, rho);
 }`, 'main', 'wcsph.undo');
     const per = Math.ceil(n / WG);
-    this.passes = [
-      [density, [b.params, b.pos, b.cellStart, b.bpos, b.rhoP, b.count, b.bmodel, b.bterm], Math.ceil((n + nb) / WG)],
+    /// The step with continuity density (delta > 0).
+    this.continuity = [
+      [density, [b.params, b.pos, b.cellStart, b.bpos, b.rhoP, b.count, b.bmodel, b.bterm, b.vel], Math.ceil((n + nb) / WG)],
       [forces, [b.params, b.pos, b.vel, b.rhoP, b.cellStart, b.bpos, b.bterm, b.acc, b.partials], per],
       [finish, [b.params, b.partials, b.state, b.dtLog], 1],
-      [integrate, [b.params, b.pos, b.vel, b.acc, b.state], per],
-      [undo, [b.params, b.pos, b.vel, b.acc, b.state], per],
+      [rate, [b.params, b.pos, b.vel, b.acc, b.cellStart, b.bpos, b.state, b.rate], per],
+      [integrate, [b.params, b.pos, b.vel, b.acc, b.state, b.rate, b.rhoP], per],
+      [undo, [b.params, b.pos, b.vel, b.acc, b.state, b.rate, b.rhoP], per],
     ].map(([pipe, bufs, count]) => ({ pipe, group: bindGroup(device, pipe, bufs), count }));
-    // The density pass alone, for the initial state's densities and pressures.
-    this.densityOnly = this.passes.slice(0, 1);
+    /// The step with summation density (delta = 0): no rate pass.
+    this.summation = this.continuity.filter((_, k) => k !== 3);
+    /// The density pass alone, for the initial state's densities and pressures.
+    this.densityOnly = this.continuity.slice(0, 1);
   }
 
-  /// Records one step's passes (after the grid build) into `encoder`.
-  encode(encoder, passes = this.passes) {
+  /// Records one step's passes (after the grid build) into `encoder`; `continuity`: delta > 0.
+  encode(encoder, continuity, passes = continuity ? this.continuity : this.summation) {
     encodeDispatches(encoder, passes, 'count');
   }
 }
