@@ -69,11 +69,12 @@ void check_def(const SimulationDef& def) {
 // What a run over several ranks cannot do yet, as a SetupError naming the key.
 void check_distributed(const SimulationDef& def, const Communicator* comm) {
     if (!comm || comm->size() <= 1) return;
-    const std::string ranks = " (this run has " + std::to_string(comm->size()) + " ranks; wcsph with summation density is)";
-    if (def.solver.name != "wcsph")
+    const std::string ranks =
+        " (this run has " + std::to_string(comm->size()) + " ranks; dfsph, and wcsph with summation density, are)";
+    if (def.solver.name != "wcsph" && def.solver.name != "dfsph")
         throw SetupError("solver.name \"" + def.solver.name + "\" is not yet distributed: under mpirun -np N > 1 use "
-                         "--set solver.name=wcsph" + ranks);
-    if (def.fluid.density_diffusion > 0.0)
+                         "--set solver.name=dfsph or wcsph" + ranks);
+    if (def.solver.name == "wcsph" && def.fluid.density_diffusion > 0.0)
         throw SetupError("fluid.density_diffusion = " + std::to_string(def.fluid.density_diffusion) +
                          " (continuity density) is not yet distributed: use 0, summation density" + ranks);
     if (def.fluid.surface_tension > 0.0)

@@ -1,5 +1,5 @@
 // Distributed runs against the run in one process: the halo gives every particle its whole neighbour set,
-// migration loses and duplicates no particle, and WCSPH follows the single-process run to round-off.
+// migration loses and duplicates no particle, and WCSPH and DFSPH follow the single-process run to round-off.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -201,6 +201,119 @@ TEST(Distributed, Wcsph3DDamBreakFollowsTheSingleProcessRunFor50Steps) {
     expect_wcsph_follows_single_process("dam_break_3d", 0.03);
 }
 
+// The largest differences of position (m), velocity (m/s) and density (kg/m^3) between particles of the
+// same id, and the largest speed of `reference`.
+struct Differences {
+    double dx = 0.0, dv = 0.0, drho = 0.0, vmax = 0.0;
+};
+
+// The (id, x, v, rho) records of this rank's owned particles.
+std::vector<char> states(const Simulation& sim) {
+    const int d = sim.dimension();
+    std::vector<char> mine;
+    auto add = [&](const void* p, size_t bytes) { mine.insert(mine.end(), static_cast<const char*>(p), static_cast<const char*>(p) + bytes); };
+    for (size_t i = 0; i < sim.fluid_count(); ++i) {
+        add(sim.ids() + i, 4);
+        add(sim.positions() + i * d, 4 * d);
+        add(sim.velocities() + i * d, 4 * d);
+        add(sim.densities() + i, 4);
+    }
+    return mine;
+}
+
+// Records of states() against `reference`, a run in one process; every id exactly once.
+Differences compare_states(const std::vector<char>& records, const Simulation& reference) {
+    const int d = reference.dimension();
+    const size_t n = reference.fluid_count(), record = 4 + 8 * d + 4;
+    std::vector<size_t> at(n);
+    std::vector<int> seen(n, 0);
+    for (size_t i = 0; i < n; ++i) at[reference.ids()[i]] = i;
+    Differences out;
+    EXPECT_EQ(records.size(), n * record) << "particles lost or duplicated";
+    for (size_t k = 0; k < records.size() / record; ++k) {
+        const char* c = records.data() + k * record;
+        uint32_t id;
+        float x[3], v[3], rho;
+        std::memcpy(&id, c, 4);
+        std::memcpy(x, c + 4, 4 * d);
+        std::memcpy(v, c + 4 + 4 * d, 4 * d);
+        std::memcpy(&rho, c + 4 + 8 * d, 4);
+        if (id >= n) {
+            ADD_FAILURE() << "unknown particle id " << id;
+            continue;
+        }
+        EXPECT_EQ(++seen[id], 1) << "particle " << id << " owned twice";
+        const size_t i = at[id];
+        for (int a = 0; a < d; ++a) {
+            out.dx = std::max(out.dx, std::abs(static_cast<double>(x[a]) - reference.positions()[i * d + a]));
+            out.dv = std::max(out.dv, std::abs(static_cast<double>(v[a]) - reference.velocities()[i * d + a]));
+            out.vmax = std::max(out.vmax, std::abs(static_cast<double>(reference.velocities()[i * d + a])));
+        }
+        out.drho = std::max(out.drho, std::abs(static_cast<double>(rho) - reference.densities()[i]));
+    }
+    return out;
+}
+
+// DFSPH over its first `steps` steps on all ranks against the same run in one process (on every rank): the
+// same dt and iteration counts at every step, and positions, velocities and densities by id. The density
+// tolerance is one at which the scene's solves take more than their fewest iterations in some steps.
+void expect_dfsph_follows_single_process(const char* name, double spacing, int steps, const char* density_error) {
+    MpiCommunicator comm;
+    SerialJobSystem jobs;
+    const SimulationDef def = load_scene(find_scene(name), {"solver.name=dfsph", "particle_spacing=" + std::to_string(spacing),
+                                                            std::string("solver.max_density_error=") + density_error});
+    // The scale of round-off: the single run with gravity one float32 ulp stronger.
+    SimulationDef nudged = def;
+    nudged.gravity[1] = std::nextafter(static_cast<float>(def.gravity[1]), -1e9f);
+    Simulation distributed(def, &jobs, &comm), single(def, &jobs), ulp(nudged, &jobs);
+    int fewest = 1 << 30, most = 0;  // density and divergence iterations of a step
+    double ddt = 0.0;                // largest relative dt difference
+    for (int s = 0; s < steps; ++s) {
+        const StepResult a = distributed.step(), b = single.step();
+        ASSERT_TRUE(a.ok) << a.message;
+        ASSERT_TRUE(b.ok) << b.message;
+        ASSERT_TRUE(ulp.step().ok);
+        // dt is the soft start's limit (the same bits) or the CFL step cfl h / v_max, as close as the largest
+        // speeds: within 1e-2 relative, as the velocities below.
+        ddt = std::max(ddt, std::abs(a.dt - b.dt) / b.dt);
+        ASSERT_NEAR(a.dt, b.dt, 1e-2 * b.dt) << "step " << s;
+        // Every rank takes the iterations of the global residuals; the single run, those of its own.
+        ASSERT_EQ(distributed.solver_report().iterations, single.solver_report().iterations) << "step " << s;
+        ASSERT_EQ(distributed.solver_report().divergence_iterations, single.solver_report().divergence_iterations)
+            << "step " << s;
+        const int both = single.solver_report().iterations + single.solver_report().divergence_iterations;
+        fewest = std::min(fewest, both);
+        most = std::max(most, both);
+    }
+    ASSERT_GT(most, fewest);  // the stopping tests, not a fixed count, ended the solves
+    ASSERT_EQ(distributed.total_fluid_count(), single.fluid_count());
+    std::vector<char> records;
+    for (const std::vector<char>& part : comm.gather(states(distributed))) records.insert(records.end(), part.begin(), part.end());
+    if (comm.rank() != 0) return;
+    const Differences r = compare_states(records, single), u = compare_states(states(ulp), single);
+    // The ranks sum the same pairs in another order (ghosts sort after the owned particles of a cell), so each
+    // sum differs in its last bits, and the solves amplify that: their source rho - rho0 is a small
+    // difference of large numbers, and the kappa >= 0 projection and the reversal damping switch on the
+    // signs of near-zero values. A one-ulp change of gravity perturbs every force at round-off as well; the
+    // run may differ by ten times its effect (docs/scaling.md has both), while one missing neighbour or a
+    // stale ghost value changes rho_i by percents of rho0 within a step.
+    EXPECT_GT(u.dv, 0.0);
+    EXPECT_LT(r.dx, 10.0 * u.dx) << "largest position difference (m)";
+    EXPECT_LT(r.dv, 10.0 * u.dv) << "largest velocity difference (m/s)";
+    EXPECT_LT(r.drho, 10.0 * u.drho) << "largest density difference (kg/m^3)";
+    std::printf("%d ranks, %s dfsph after %d steps (t = %.4g s, %d to %d iterations per step): |dx| %.3g m, "
+                "|dv| %.3g m/s of %.3g, |drho| %.3g kg/m^3, dt %.2g relative; one ulp of g: %.3g m, %.3g m/s, "
+                "%.3g kg/m^3\n", comm.size(), name, steps, single.time(), fewest, most, r.dx, r.dv, r.vmax, r.drho,
+                ddt, u.dx, u.dv, u.drho);
+}
+
+TEST(Distributed, Dfsph2DDamBreakFollowsTheSingleProcessRunFor50Steps) {
+    expect_dfsph_follows_single_process("dam_break_2d", 0.004, 50, "0.001");
+}
+TEST(Distributed, Dfsph3DDamBreakFollowsTheSingleProcessRunFor40Steps) {
+    expect_dfsph_follows_single_process("dam_break_3d", 0.01, 40, "0.0001");
+}
+
 TEST(Distributed, ABlowUpStopsEveryRankWithTheSameMessage) {
     // The dam break's largest compression lies on one rank (at the bottom, where the column presses);
     // a blow-up threshold below it stops the run there, and every rank must stop at the same step with
@@ -220,16 +333,16 @@ TEST(Distributed, ABlowUpStopsEveryRankWithTheSameMessage) {
 
 TEST(Distributed, OtherSolversSayTheyAreNotYetDistributed) {
     MpiCommunicator comm;
-    SimulationDef def = load_scene(find_scene("dam_break_2d"), {"particle_spacing=0.02"});
+    SimulationDef def = load_scene(find_scene("dam_break_2d"), {"solver.name=iisph", "particle_spacing=0.02"});
     if (comm.size() == 1) {
         EXPECT_NO_THROW(Simulation(def, nullptr, &comm));
         return;
     }
     try {
         Simulation sim(def, nullptr, &comm);
-        FAIL() << "dfsph ran distributed";
+        FAIL() << "iisph ran distributed";
     } catch (const SetupError& e) {
-        EXPECT_NE(std::string(e.what()).find("solver.name \"dfsph\" is not yet distributed"), std::string::npos) << e.what();
+        EXPECT_NE(std::string(e.what()).find("solver.name \"iisph\" is not yet distributed"), std::string::npos) << e.what();
     }
 }
 

@@ -53,21 +53,28 @@ void unpack(World<D>& w, const std::vector<char>& in, size_t record) {
     });
 }
 
-// Sends values[send[r][k]] to rank r and stores what rank r sent into values[recv[r][k]].
-template <class T>
-void exchange_values(Communicator& comm, const std::vector<std::vector<uint32_t>>& send,
-                     const std::vector<std::vector<uint32_t>>& recv, T* values) {
+// Sends the `stride`-byte values[send[r][k]] to rank r and stores what rank r sent into values[recv[r][k]].
+void exchange_bytes(Communicator& comm, const std::vector<std::vector<uint32_t>>& send,
+                    const std::vector<std::vector<uint32_t>>& recv, void* values, size_t stride) {
+    char* base = static_cast<char*>(values);
     const size_t ranks = send.size();
     std::vector<std::vector<char>> out(ranks);
     for (size_t r = 0; r < ranks; ++r) {
-        out[r].resize(send[r].size() * sizeof(T));
-        for (size_t k = 0; k < send[r].size(); ++k) std::memcpy(out[r].data() + k * sizeof(T), &values[send[r][k]], sizeof(T));
+        out[r].resize(send[r].size() * stride);
+        for (size_t k = 0; k < send[r].size(); ++k) std::memcpy(out[r].data() + k * stride, base + send[r][k] * stride, stride);
     }
     const std::vector<std::vector<char>> in = comm.exchange(out);
     for (size_t r = 0; r < ranks; ++r) {
         if (static_cast<int>(r) == comm.rank()) continue;
-        for (size_t k = 0; k < recv[r].size(); ++k) std::memcpy(&values[recv[r][k]], in[r].data() + k * sizeof(T), sizeof(T));
+        for (size_t k = 0; k < recv[r].size(); ++k) std::memcpy(base + recv[r][k] * stride, in[r].data() + k * stride, stride);
     }
+}
+
+// exchange_bytes for an array of T.
+template <class T>
+void exchange_values(Communicator& comm, const std::vector<std::vector<uint32_t>>& send,
+                     const std::vector<std::vector<uint32_t>>& recv, T* values) {
+    exchange_bytes(comm, send, recv, values, sizeof(T));
 }
 
 }  // namespace
@@ -209,6 +216,12 @@ template <int D>
 void Halo<D>::after_boundary_density(World<D>& w) {
     Timed timed(counters_.seconds);
     exchange_values(comm_, send_boundary_, recv_boundary_, w.boundary.pressure_term.data());
+}
+
+template <int D>
+void Halo<D>::exchange_ghost_values(void* values, size_t stride) {
+    Timed timed(counters_.seconds);
+    exchange_bytes(comm_, send_, recv_, values, stride);
 }
 
 template class Halo<2>;

@@ -11,6 +11,10 @@
 //   compute_boundary_density()  after: the walls' pressure terms near the subdomain from the ranks whose
 //                               subdomain holds each wall particle (only they see all its fluid neighbours)
 //
+// An iterative solver whose passes read neighbours' iterated values (DFSPH's kappa increments and predicted
+// velocities) refreshes the ghosts' copies of them after each pass that changes them, with
+// exchange_ghosts(w.halo(), values): a no-op in one process, where World::halo() is null.
+//
 // Boundary particles are static and built from the scene on every rank, so each rank holds all of them and
 // computes its own subdomain's; the exchange lists are made once per partition.
 #pragma once
@@ -52,6 +56,9 @@ public:
     void after_density(World<D>& w);
     /// The boundary particles' pressure terms near this subdomain.
     void after_boundary_density(World<D>& w);
+    /// Overwrites the ghosts' entries of a per-particle array of `stride`-byte values (indexed like the fluid
+    /// arrays) with their owners' present values; collective.
+    void exchange_ghost_values(void* values, size_t stride);
     /// The partition in force.
     const RcbPartition<D>& partition() const { return rcb_; }
     /// Counters since the start.
@@ -71,5 +78,12 @@ private:
     std::vector<std::vector<uint32_t>> recv_;  // per rank: local indices of the ghosts received from it
     std::vector<std::vector<uint32_t>> send_boundary_, recv_boundary_;  // boundary indices, per rank
 };
+
+/// The ghosts' entries of `values` from their owners: Halo::exchange_ghost_values, or nothing without a halo
+/// (one process).
+template <int D, class T>
+void exchange_ghosts(Halo<D>* halo, std::vector<T>& values) {
+    if (halo) halo->exchange_ghost_values(values.data(), sizeof(T));
+}
 
 }  // namespace rivulet

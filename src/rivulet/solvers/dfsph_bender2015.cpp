@@ -39,11 +39,15 @@
 // kappa and kappa^v are per-particle attributes (World::add_attribute), so they follow the re-sort. The
 // displayed pressure is p_i = rho_i (kappa_i + kappa^v_i): kappa / rho is p / rho^2 of the SPH force.
 // solver.max_divergence_error is per step (mean Drho/Dt dt / rho0), as SPlisHSPlasH's maxErrorV.
+// Distributed (parallel/halo.h): every pass updates the owned particles; apply() reads the ghosts' kappa
+// increments and the next pass their v*, so each apply() exchanges both; the residuals and errors are summed
+// over the ranks in rank order, so every rank takes the same iterations and dt.
 #include <algorithm>
 #include <cmath>
 #include <memory>
 #include <vector>
 
+#include "parallel/halo.h"
 #include "solvers/chebyshev_wang2015.h"
 #include "solvers/convergence_dt.h"
 #include "solvers/neighbor_list.h"
@@ -85,9 +89,9 @@ public:
     explicit Dfsph(World<D>& w) : kappa_(w.add_attribute("dfsph.kappa")), kappa_v_(w.add_attribute("dfsph.kappa_v")) {}
 
     StepResult step(World<D>& w, double dt_cap) override {
-        const size_t n = w.fluid.size();
-        resize(n);
-        w.sort_particles();
+        w.sort_particles();  // a distributed run's halo is made here: ghosts after the owned particles
+        const size_t n = w.owned_count();
+        resize(w.fluid.size(), n);
         neighbors_.build(w);  // rho_i, the world's neighbour lists and the gradients
         // The blow-up check on rho_i shares its pass with dt's speed and acceleration maxima, after the
         // non-pressure accelerations (which do not change rho or v); the viscosity uses the kept gradients.
@@ -157,13 +161,14 @@ protected:
     }
 
 private:
-    void resize(size_t n) {
-        alpha_.resize(n);
-        dk_.resize(n);
-        gb_.resize(n);
-        vs_.resize(n);
-        partial_.resize(chunk_count(n, kGrain));
-        partial_res_.resize(chunk_count(n, kGrain));
+    // Per-particle arrays for all `total` fluid particles (owned and ghosts), per-chunk sums for the `owned`.
+    void resize(size_t total, size_t owned) {
+        alpha_.resize(total);
+        dk_.resize(total);
+        gb_.resize(total);
+        vs_.resize(total);
+        partial_.resize(chunk_count(owned, kGrain));
+        partial_res_.resize(chunk_count(owned, kGrain));
     }
 
     // alpha_i and g_b,i (kept for the boundary term of the pressure impulse); also the reference scales
@@ -184,7 +189,7 @@ private:
         // corrected, otherwise the divergence solver would pull the surface inwards.
         min_neighbors_ = static_cast<uint32_t>(std::ceil(0.75 * full));
         const float guard = 1e-6f * rest_sq;
-        parallel_for(*w.jobs, w.fluid.size(), kGrain, [&](size_t b, size_t e) {
+        parallel_for(*w.jobs, w.owned_count(), kGrain, [&](size_t b, size_t e) {
             for (size_t i = b; i < e; ++i) {
                 f32x4 gf4[D] = {}, sq4 = splat4(0.0f);
                 neighbors_.for_fluid4(i, [&](const uint32_t*, const f32x4 (&g)[D]) {
@@ -238,10 +243,11 @@ private:
     }
 
     // v_i -= dt [ sum_j m (k_i/rho_i + k_j/rho_j) grad W_ij + 2 k_i/rho_i g_b ] for the increments
-    // k_i / rho_i held in dk_.
+    // k_i / rho_i held in dk_. Distributed: the ghosts' dk_ before, their u after (the next pass reads it).
     void apply(World<D>& w, std::vector<Padded<Vec<D>>>& u, float dt) {
         const float m = w.c.mass;
-        parallel_for(*w.jobs, w.fluid.size(), kGrain, [&](size_t b, size_t e) {
+        exchange_ghosts(w.halo(), dk_);
+        parallel_for(*w.jobs, w.owned_count(), kGrain, [&](size_t b, size_t e) {
             // The chunk's lists are looked up once, not per particle.
             neighbors_.for_fluid4_in(b, e, [&](size_t i, auto&& each) {
                 const float ki = dk_[i];
@@ -257,6 +263,7 @@ private:
                 u[i].v -= dv * dt;
             });
         });
+        exchange_ghosts(w.halo(), u);
     }
 
     // Warm start of particle i: kappa_i <- warm * (last step's kappa_i, >= 0), `wall_warm` instead of
@@ -271,11 +278,24 @@ private:
     // The solver's last evaluation changed kappa_i by dk_i rho_i without applying it: takes it back.
     void take_back(const World<D>& w, std::vector<float>& kappa, size_t i) const { kappa[i] -= dk_[i] * w.fluid.rho[i]; }
 
-    // Sums per-chunk partials in chunk order (deterministic) and returns the mean over n particles.
-    double mean_of_partials(size_t n) const {
-        double s = 0.0;
+    // The means over all ranks' owned particles (n on this rank) of the per-chunk sums partial_ (returned)
+    // and partial_res_ (in `residual`): summed in chunk order, then over the ranks in rank order.
+    double mean_of_partials(const World<D>& w, size_t n, double& residual) const {
+        double s = 0.0, r = 0.0, count = static_cast<double>(n);
         for (double p : partial_) s += p;
-        return n ? s / static_cast<double>(n) : 0.0;
+        for (double p : partial_res_) r += p;
+        if (w.halo()) {
+            const double mine[3] = {s, r, count};
+            const std::vector<double> all = w.comm->all_gather(mine, 3);
+            s = r = count = 0.0;
+            for (size_t k = 0; k < all.size(); k += 3) {
+                s += all[k];
+                r += all[k + 1];
+                count += all[k + 2];
+            }
+        }
+        residual = count > 0.0 ? r / count : 0.0;
+        return count > 0.0 ? s / count : 0.0;
     }
 
     // One of the two solvers: relaxed Jacobi on kappa (one unknown per particle) with the projection
@@ -288,7 +308,7 @@ private:
     template <class Source>
     int solve(World<D>& w, std::vector<Padded<Vec<D>>>& u, std::vector<float>& kappa, float dt,
               float to_kappa_scale, double tolerance, int min_iterations, int max_iterations, Source&& source, double& error) {
-        const size_t n = w.fluid.size();
+        const size_t n = w.owned_count();
         // Chebyshev acceleration (chebyshev_wang2015.h). Its x_{k-1}, each particle's kappa before the last
         // evaluation, is kappa_i - dk_i rho_i (dk_ holds the last increment over rho_i): no array of its own.
         cheb_.set_rho(w.def.solver.chebyshev_rho);
@@ -365,10 +385,7 @@ private:
                 partial_[b / kGrain] = sum;
                 partial_res_[b / kGrain] = res;
             });
-            residual = 0.0;
-            for (double r : partial_res_) residual += r;
-            residual = n ? residual / static_cast<double>(n) : 0.0;
-            return mean_of_partials(n);
+            return mean_of_partials(w, n, residual);
         };
         error = evaluate();
         const double first_residual = residual;
