@@ -134,73 +134,6 @@ TEST(Distributed, NoParticleLostOrDuplicatedWhileTheLiquidCrossesSubdomains) {
     }
 }
 
-// WCSPH over its first 50 steps on all ranks against the same run in one process (on every rank), by id.
-void expect_wcsph_follows_single_process(const char* name, double spacing) {
-    MpiCommunicator comm;
-    SerialJobSystem jobs;
-    const SimulationDef def = scene(name, spacing);
-    Simulation distributed(def, &jobs, &comm), single(def, &jobs);
-    for (int s = 0; s < 50; ++s) {
-        ASSERT_TRUE(distributed.step().ok);
-        ASSERT_TRUE(single.step().ok);
-    }
-    const int d = distributed.dimension();
-    ASSERT_EQ(distributed.total_fluid_count(), single.fluid_count());
-    const size_t n = distributed.fluid_count();
-    std::vector<char> mine;
-    auto add = [&](const void* p, size_t bytes) { mine.insert(mine.end(), static_cast<const char*>(p), static_cast<const char*>(p) + bytes); };
-    for (size_t i = 0; i < n; ++i) {
-        add(distributed.ids() + i, 4);
-        add(distributed.positions() + i * d, 4 * d);
-        add(distributed.velocities() + i * d, 4 * d);
-        add(distributed.densities() + i, 4);
-    }
-    const std::vector<std::vector<char>> parts = comm.gather(mine);
-    if (comm.rank() != 0) return;
-    std::vector<size_t> at(single.fluid_count());
-    for (size_t i = 0; i < single.fluid_count(); ++i) at[single.ids()[i]] = i;
-    const size_t record = 4 + 8 * d + 4;
-    // The distributed run sums the same pairs in another order (ghosts sort after the owned particles of a
-    // cell), so each sum differs in its last bits (float32: 6e-8 relative), and WCSPH's stiff equation of
-    // state amplifies a density difference by c0^2 / (rho0 spacing) in the acceleration; over 50 steps the
-    // dam breaks here stay below 1e-4 of a spacing, of c0 and of rho0 (5 to 20 times their largest
-    // differences), while any missing neighbour would show at the 1e-2 level of rho0 at once.
-    const double c0 = def.fluid.eos.speed_of_sound, rho0 = def.fluid.rest_density;
-    double dx = 0, dv = 0, drho = 0;
-    size_t count = 0;
-    for (const std::vector<char>& part : parts)
-        for (size_t k = 0; k < part.size() / record; ++k, ++count) {
-            const char* c = part.data() + k * record;
-            uint32_t id;
-            float x[3], v[3], rho;
-            std::memcpy(&id, c, 4);
-            std::memcpy(x, c + 4, 4 * d);
-            std::memcpy(v, c + 4 + 4 * d, 4 * d);
-            std::memcpy(&rho, c + 4 + 8 * d, 4);
-            const size_t i = at[id];
-            for (int a = 0; a < d; ++a) {
-                dx = std::max(dx, std::abs(static_cast<double>(x[a]) - single.positions()[i * d + a]));
-                dv = std::max(dv, std::abs(static_cast<double>(v[a]) - single.velocities()[i * d + a]));
-            }
-            drho = std::max(drho, std::abs(static_cast<double>(rho) - single.densities()[i]));
-        }
-    EXPECT_EQ(count, single.fluid_count());
-    // The step follows the largest acceleration (the force condition), whose round-off differs as above.
-    EXPECT_NEAR(distributed.time(), single.time(), 1e-6 * single.time());
-    EXPECT_LT(dx, 1e-4 * spacing) << "largest position difference (m)";
-    EXPECT_LT(dv, 1e-4 * c0) << "largest velocity difference (m/s)";
-    EXPECT_LT(drho, 1e-4 * rho0) << "largest density difference (kg/m^3)";
-    std::printf("%d ranks, %s after 50 steps: |dx| %.3g m, |dv| %.3g m/s, |drho| %.3g kg/m^3\n", comm.size(), name,
-                dx, dv, drho);
-}
-
-TEST(Distributed, Wcsph2DDamBreakFollowsTheSingleProcessRunFor50Steps) {
-    expect_wcsph_follows_single_process("dam_break_2d", 0.004);
-}
-TEST(Distributed, Wcsph3DDamBreakFollowsTheSingleProcessRunFor50Steps) {
-    expect_wcsph_follows_single_process("dam_break_3d", 0.03);
-}
-
 // The largest differences of position (m), velocity (m/s) and density (kg/m^3) between particles of the
 // same id, and the largest speed of `reference`.
 struct Differences {
@@ -252,6 +185,43 @@ Differences compare_states(const std::vector<char>& records, const Simulation& r
         out.drho = std::max(out.drho, std::abs(static_cast<double>(rho) - reference.densities()[i]));
     }
     return out;
+}
+
+// WCSPH over its first 50 steps on all ranks against the same run in one process (on every rank), by id.
+void expect_wcsph_follows_single_process(const char* name, double spacing) {
+    MpiCommunicator comm;
+    SerialJobSystem jobs;
+    const SimulationDef def = scene(name, spacing);
+    Simulation distributed(def, &jobs, &comm), single(def, &jobs);
+    for (int s = 0; s < 50; ++s) {
+        ASSERT_TRUE(distributed.step().ok);
+        ASSERT_TRUE(single.step().ok);
+    }
+    ASSERT_EQ(distributed.total_fluid_count(), single.fluid_count());
+    std::vector<char> records;
+    for (const std::vector<char>& part : comm.gather(states(distributed))) records.insert(records.end(), part.begin(), part.end());
+    if (comm.rank() != 0) return;
+    // The distributed run sums the same pairs in another order (ghosts sort after the owned particles of a
+    // cell), so each sum differs in its last bits (float32: 6e-8 relative), and WCSPH's stiff equation of
+    // state amplifies a density difference by c0^2 / (rho0 spacing) in the acceleration; over 50 steps the
+    // dam breaks here stay below 1e-4 of a spacing, of c0 and of rho0 (5 to 20 times their largest
+    // differences), while any missing neighbour would show at the 1e-2 level of rho0 at once.
+    const double c0 = def.fluid.eos.speed_of_sound, rho0 = def.fluid.rest_density;
+    const Differences diff = compare_states(records, single);
+    // The step follows the largest acceleration (the force condition), whose round-off differs as above.
+    EXPECT_NEAR(distributed.time(), single.time(), 1e-6 * single.time());
+    EXPECT_LT(diff.dx, 1e-4 * spacing) << "largest position difference (m)";
+    EXPECT_LT(diff.dv, 1e-4 * c0) << "largest velocity difference (m/s)";
+    EXPECT_LT(diff.drho, 1e-4 * rho0) << "largest density difference (kg/m^3)";
+    std::printf("%d ranks, %s after 50 steps: |dx| %.3g m, |dv| %.3g m/s, |drho| %.3g kg/m^3\n", comm.size(), name,
+                diff.dx, diff.dv, diff.drho);
+}
+
+TEST(Distributed, Wcsph2DDamBreakFollowsTheSingleProcessRunFor50Steps) {
+    expect_wcsph_follows_single_process("dam_break_2d", 0.004);
+}
+TEST(Distributed, Wcsph3DDamBreakFollowsTheSingleProcessRunFor50Steps) {
+    expect_wcsph_follows_single_process("dam_break_3d", 0.03);
 }
 
 // DFSPH over its first `steps` steps on all ranks against the same run in one process (on every rank): the
