@@ -61,53 +61,47 @@ private:
     std::vector<std::pair<std::string, double>> entries_;
 };
 
+/// Rows of a CSV table kept as text, header apart; the tables below add their rows to it.
+class CsvRows {
+public:
+    /// Rows written so far.
+    size_t rows() const { return rows_; }
+    /// The rows so far, without the header.
+    const std::string& body() const { return body_; }
+    /// Replaces the rows (to continue a table from a checkpoint).
+    void restore(std::string body, size_t rows) {
+        body_ = std::move(body);
+        rows_ = rows;
+    }
+
+protected:
+    std::string body_;
+    size_t rows_ = 0;
+};
+
 /// The stats table: one row per frame.
-class StatsTable {
+class StatsTable : public CsvRows {
 public:
     /// Column names, comma separated.
     static const char* header();
     /// Adds a row; `solver_iterations` and `divergence_iterations` are averages per step since the last row.
     void add(const Stats& stats, double solver_iterations, double divergence_iterations);
-    /// Rows written so far.
-    size_t rows() const { return rows_; }
     /// The CSV text with the header line.
     std::string text() const;
-    /// The rows so far, without the header.
-    const std::string& body() const { return body_; }
-    /// Replaces the rows (to continue a table from a checkpoint).
-    void restore(std::string body, size_t rows) {
-        body_ = std::move(body);
-        rows_ = rows;
-    }
-
-private:
-    std::string body_;
-    size_t rows_ = 0;
 };
 
 /// The probes table: time, then one column per probe (Pa or m), one row per frame.
-class ProbeTable {
+class ProbeTable : public CsvRows {
 public:
     /// A table with one column per probe of `probes`, named as they are.
     explicit ProbeTable(const std::vector<ProbeDef>& probes);
     /// Adds a row at simulated time `time` (s); `values` has one entry per probe.
     void add(double time, const std::vector<double>& values);
-    /// Rows written so far.
-    size_t rows() const { return rows_; }
     /// The CSV text with the header line.
     std::string text() const;
-    /// The rows so far, without the header.
-    const std::string& body() const { return body_; }
-    /// Replaces the rows (to continue a table from a checkpoint).
-    void restore(std::string body, size_t rows) {
-        body_ = std::move(body);
-        rows_ = rows;
-    }
 
 private:
     std::string header_;
-    std::string body_;
-    size_t rows_ = 0;
 };
 
 }  // namespace rivulet

@@ -312,6 +312,9 @@ public:
     Communicator* comm = nullptr;   ///< The ranks of a distributed run (null in one process).
 
 private:
+    /// f(j, x_i - x_j, r^2) for the points xs of grid g within the support radius of xi.
+    template <class Grid, class F>
+    void for_each_within_support(const Grid& g, const Vec<D>* xs, const Vec<D>& xi, F&& f) const;
     // --- list visitors (world_neighbors_inl.h) ---
     // Calls f(j, x_i - x_j, r2) for every listed pair of fluid particle i (all within H: the lists are only
     // used while the positions they were built from hold).

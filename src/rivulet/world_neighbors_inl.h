@@ -9,23 +9,20 @@ namespace rivulet {
 template <int D>
 template <class F>
 inline void World<D>::for_each_fluid_neighbor(const Vec<D>& xi, F&& f) const {
-    const float H2 = c.H * c.H;
-    const Vec<D>* xs = fluid.x.data();
-    grid.for_each_range(xi, [&](uint32_t b, uint32_t e) {
-        for (uint32_t j = b; j < e; ++j) {
-            const Vec<D> xij = xi - xs[j];
-            const float r2 = length_squared(xij);
-            if (r2 < H2) f(j, xij, r2);
-        }
-    });
+    for_each_within_support(grid, fluid.x.data(), xi, f);
 }
 
 template <int D>
 template <class F>
 inline void World<D>::for_each_boundary_neighbor(const Vec<D>& xi, F&& f) const {
+    for_each_within_support(boundary.grid, boundary.x.data(), xi, f);
+}
+
+template <int D>
+template <class Grid, class F>
+inline void World<D>::for_each_within_support(const Grid& g, const Vec<D>* xs, const Vec<D>& xi, F&& f) const {
     const float H2 = c.H * c.H;
-    const Vec<D>* xs = boundary.x.data();
-    boundary.grid.for_each_range(xi, [&](uint32_t b, uint32_t e) {
+    g.for_each_range(xi, [&](uint32_t b, uint32_t e) {
         for (uint32_t j = b; j < e; ++j) {
             const Vec<D> xij = xi - xs[j];
             const float r2 = length_squared(xij);
