@@ -1,5 +1,6 @@
 // Distributed runs against the run in one process: the halo gives every particle its whole neighbour set,
-// migration loses and duplicates no particle, and WCSPH and DFSPH follow the single-process run to round-off.
+// migration loses and duplicates no particle, and WCSPH, DFSPH, PCISPH and IISPH follow the single-process run
+// to round-off.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -224,18 +225,22 @@ TEST(Distributed, Wcsph3DDamBreakFollowsTheSingleProcessRunFor50Steps) {
     expect_wcsph_follows_single_process("dam_break_3d", 0.03);
 }
 
-// DFSPH over its first `steps` steps on all ranks against the same run in one process (on every rank): the
-// same dt and iteration counts at every step, and positions, velocities and densities by id. The density
-// tolerance is one at which the scene's solves take more than their fewest iterations in some steps.
-void expect_dfsph_follows_single_process(const char* name, double spacing, int steps, const char* density_error) {
+// An iterative solver (DFSPH, PCISPH, IISPH) over its first `steps` steps on all ranks against the same run
+// in one process (on every rank): the same dt and iteration counts at every step, and positions, velocities
+// and densities by id. The density tolerance is one at which the scene's solves take more than their fewest
+// iterations in some steps.
+void expect_solver_follows_single_process(const char* solver, const char* name, double spacing, int steps,
+                                          const char* density_error) {
     MpiCommunicator comm;
     SerialJobSystem jobs;
-    const SimulationDef def = load_scene(find_scene(name), {"solver.name=dfsph", "particle_spacing=" + std::to_string(spacing),
+    const SimulationDef def = load_scene(find_scene(name), {std::string("solver.name=") + solver,
+                                                            "particle_spacing=" + std::to_string(spacing),
                                                             std::string("solver.max_density_error=") + density_error});
-    // The scale of round-off: the single run with gravity one float32 ulp stronger.
-    SimulationDef nudged = def;
-    nudged.gravity[1] = std::nextafter(static_cast<float>(def.gravity[1]), -1e9f);
-    Simulation distributed(def, &jobs, &comm), single(def, &jobs), ulp(nudged, &jobs);
+    // The scale of round-off: the single run with gravity one float32 ulp stronger, and one ulp weaker.
+    SimulationDef stronger = def, weaker = def;
+    stronger.gravity[1] = std::nextafter(static_cast<float>(def.gravity[1]), -1e9f);
+    weaker.gravity[1] = std::nextafter(static_cast<float>(def.gravity[1]), 1e9f);
+    Simulation distributed(def, &jobs, &comm), single(def, &jobs), ulp(stronger, &jobs), ulp_weaker(weaker, &jobs);
     int fewest = 1 << 30, most = 0;  // density and divergence iterations of a step
     double ddt = 0.0;                // largest relative dt difference
     for (int s = 0; s < steps; ++s) {
@@ -243,6 +248,7 @@ void expect_dfsph_follows_single_process(const char* name, double spacing, int s
         ASSERT_TRUE(a.ok) << a.message;
         ASSERT_TRUE(b.ok) << b.message;
         ASSERT_TRUE(ulp.step().ok);
+        ASSERT_TRUE(ulp_weaker.step().ok);
         // dt is the soft start's limit (the same bits) or the CFL step cfl h / v_max, as close as the largest
         // speeds: within 1e-2 relative, as the velocities below.
         ddt = std::max(ddt, std::abs(a.dt - b.dt) / b.dt);
@@ -260,28 +266,51 @@ void expect_dfsph_follows_single_process(const char* name, double spacing, int s
     std::vector<char> records;
     for (const std::vector<char>& part : comm.gather(states(distributed))) records.insert(records.end(), part.begin(), part.end());
     if (comm.rank() != 0) return;
-    const Differences r = compare_states(records, single), u = compare_states(states(ulp), single);
+    const Differences r = compare_states(records, single), stronger_g = compare_states(states(ulp), single),
+                      weaker_g = compare_states(states(ulp_weaker), single);
+    Differences u;  // the larger effect of the two
+    u.dx = std::max(stronger_g.dx, weaker_g.dx);
+    u.dv = std::max(stronger_g.dv, weaker_g.dv);
+    u.drho = std::max(stronger_g.drho, weaker_g.drho);
     // The ranks sum the same pairs in another order (ghosts sort after the owned particles of a cell), so each
     // sum differs in its last bits, and the solves amplify that: their source rho - rho0 is a small
     // difference of large numbers, and the kappa >= 0 projection and the reversal damping switch on the
-    // signs of near-zero values. A one-ulp change of gravity perturbs every force at round-off as well; the
-    // run may differ by ten times its effect (docs/scaling.md has both), while one missing neighbour or a
-    // stale ghost value changes rho_i by percents of rho0 within a step.
+    // signs of near-zero values. A one-ulp change of gravity perturbs every force at round-off as well, by
+    // an effect that depends on its sign (PCISPH in 2D: 0.011 and 0.73 kg/m^3); the run may differ by ten
+    // times the larger of the two (docs/scaling.md has them), while one missing neighbour or a stale ghost
+    // value changes rho_i by percents of rho0 within a step.
     EXPECT_GT(u.dv, 0.0);
     EXPECT_LT(r.dx, 10.0 * u.dx) << "largest position difference (m)";
     EXPECT_LT(r.dv, 10.0 * u.dv) << "largest velocity difference (m/s)";
     EXPECT_LT(r.drho, 10.0 * u.drho) << "largest density difference (kg/m^3)";
-    std::printf("%d ranks, %s dfsph after %d steps (t = %.4g s, %d to %d iterations per step): |dx| %.3g m, "
+    std::printf("%d ranks, %s %s after %d steps (t = %.4g s, %d to %d iterations per step): |dx| %.3g m, "
                 "|dv| %.3g m/s of %.3g, |drho| %.3g kg/m^3, dt %.2g relative; one ulp of g: %.3g m, %.3g m/s, "
-                "%.3g kg/m^3\n", comm.size(), name, steps, single.time(), fewest, most, r.dx, r.dv, r.vmax, r.drho,
-                ddt, u.dx, u.dv, u.drho);
+                "%.3g kg/m^3\n", comm.size(), name, solver, steps, single.time(), fewest, most, r.dx, r.dv, r.vmax,
+                r.drho, ddt, u.dx, u.dv, u.drho);
 }
 
 TEST(Distributed, Dfsph2DDamBreakFollowsTheSingleProcessRunFor50Steps) {
-    expect_dfsph_follows_single_process("dam_break_2d", 0.004, 50, "0.001");
+    expect_solver_follows_single_process("dfsph", "dam_break_2d", 0.004, 50, "0.001");
 }
 TEST(Distributed, Dfsph3DDamBreakFollowsTheSingleProcessRunFor40Steps) {
-    expect_dfsph_follows_single_process("dam_break_3d", 0.01, 40, "0.0001");
+    expect_solver_follows_single_process("dfsph", "dam_break_3d", 0.01, 40, "0.0001");
+}
+TEST(Distributed, Pcisph2DDamBreakFollowsTheSingleProcessRunFor50Steps) {
+    expect_solver_follows_single_process("pcisph", "dam_break_2d", 0.004, 50, "0.001");
+}
+// At 15 mm rather than DFSPH's 10 mm: PCISPH and IISPH hold particles with fewer neighbours than 3/4 of
+// a full lattice at zero steady pressure, and the lattice puts second neighbours at r = H, so a particle
+// whose count sits at the threshold changes sides on round-off in its position. At 10 mm that happens to
+// one particle on 3 ranks in step 2 (its steady pressure jumps to zero), and the runs then part by percents
+// of rho0: a switch of the method, not a missing exchange. At 15 mm no count switches in 40 steps.
+TEST(Distributed, Pcisph3DDamBreakFollowsTheSingleProcessRunFor40Steps) {
+    expect_solver_follows_single_process("pcisph", "dam_break_3d", 0.015, 40, "0.0001");
+}
+TEST(Distributed, Iisph2DDamBreakFollowsTheSingleProcessRunFor50Steps) {
+    expect_solver_follows_single_process("iisph", "dam_break_2d", 0.004, 50, "0.001");
+}
+TEST(Distributed, Iisph3DDamBreakFollowsTheSingleProcessRunFor40Steps) {
+    expect_solver_follows_single_process("iisph", "dam_break_3d", 0.01, 40, "0.0001");
 }
 
 TEST(Distributed, ABlowUpStopsEveryRankWithTheSameMessage) {
@@ -303,16 +332,16 @@ TEST(Distributed, ABlowUpStopsEveryRankWithTheSameMessage) {
 
 TEST(Distributed, OtherSolversSayTheyAreNotYetDistributed) {
     MpiCommunicator comm;
-    SimulationDef def = load_scene(find_scene("dam_break_2d"), {"solver.name=iisph", "particle_spacing=0.02"});
+    SimulationDef def = load_scene(find_scene("dam_break_2d"), {"solver.name=pbf", "particle_spacing=0.02"});
     if (comm.size() == 1) {
         EXPECT_NO_THROW(Simulation(def, nullptr, &comm));
         return;
     }
     try {
         Simulation sim(def, nullptr, &comm);
-        FAIL() << "iisph ran distributed";
+        FAIL() << "pbf ran distributed";
     } catch (const SetupError& e) {
-        EXPECT_NE(std::string(e.what()).find("solver.name \"iisph\" is not yet distributed"), std::string::npos) << e.what();
+        EXPECT_NE(std::string(e.what()).find("solver.name \"pbf\" is not yet distributed"), std::string::npos) << e.what();
     }
 }
 

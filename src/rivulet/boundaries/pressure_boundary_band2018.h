@@ -18,7 +18,7 @@
 //
 //     PressureBoundary<D> pb;
 //     pb.build(world);            // once per step, after the neighbour lists (World::compute_density)
-//     pb.update(world.fluid.p);   // whenever the fluid pressures changed (every solver iteration)
+//     pb.update(world.fluid.p, world.halo());   // whenever the fluid pressures changed (every iteration)
 //     pb.pressure(b);             // p_b (Pa) of a boundary neighbour b of some fluid particle
 #pragma once
 #include <algorithm>
@@ -26,6 +26,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "parallel/halo.h"
 #include "world.h"
 
 namespace rivulet {
@@ -65,11 +66,15 @@ public:
         }
     }
 
-    /// p_b from the fluid pressures p (Pa, in the world's fluid order).
-    void update(const std::vector<float>& p) {
+    /// p_b from the fluid pressures p (Pa, in the world's fluid order, ghosts' entries current). In a
+    /// distributed run (`halo`) a wall particle's sums are whole only on the rank whose subdomain holds it
+    /// (its fluid neighbours are that rank's particles and ghosts): the wall particles near this subdomain
+    /// that other ranks hold get their p_b from there (exchange_boundary_ghosts).
+    void update(const std::vector<float>& p, Halo<D>* halo = nullptr) {
         for (uint32_t b : active_) numerator_[b] = head_[b];
         for (size_t k = 0; k < pair_fluid_.size(); ++k) numerator_[pair_boundary_[k]] += pair_weight_[k] * p[pair_fluid_[k]];
         for (uint32_t b : active_) pressure_[b] = std::max(0.0f, numerator_[b] / weight_sum_[b]);
+        exchange_boundary_ghosts(halo, pressure_);
     }
 
     /// Pressure (Pa) of boundary particle b (0 for one without fluid neighbours).

@@ -59,6 +59,15 @@ inline double global_sum(Communicator& comm, double x) {
     for (double v : comm.all_gather(&x, 1)) s += v;
     return s;
 }
+/// Replaces each of values[0, count) by its sum over every rank, added in rank order (the same bits on every
+/// rank); nothing without a communicator (one process).
+inline void global_sums(Communicator* comm, double* values, size_t count) {
+    if (!comm) return;
+    const std::vector<double> all = comm->all_gather(values, count);
+    for (size_t k = 0; k < count; ++k) values[k] = 0.0;
+    for (size_t r = 0; r < all.size(); r += count)
+        for (size_t k = 0; k < count; ++k) values[k] += all[r + k];
+}
 /// The largest of every rank's x.
 inline double global_max(Communicator& comm, double x) {
     const std::vector<double> all = comm.all_gather(&x, 1);

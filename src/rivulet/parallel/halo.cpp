@@ -224,6 +224,12 @@ void Halo<D>::exchange_ghost_values(void* values, size_t stride) {
     exchange_bytes(comm_, send_, recv_, values, stride);
 }
 
+template <int D>
+void Halo<D>::exchange_boundary_values(void* values, size_t stride) {
+    Timed timed(counters_.seconds);
+    exchange_bytes(comm_, send_boundary_, recv_boundary_, values, stride);
+}
+
 template class Halo<2>;
 template class Halo<3>;
 

@@ -13,7 +13,9 @@
 //
 // An iterative solver whose passes read neighbours' iterated values (DFSPH's kappa increments and predicted
 // velocities) refreshes the ghosts' copies of them after each pass that changes them, with
-// exchange_ghosts(w.halo(), values): a no-op in one process, where World::halo() is null.
+// exchange_ghosts(w.halo(), values): a no-op in one process, where World::halo() is null. Per-wall-particle
+// values that only the rank holding the wall particle sees whole (IISPH's extrapolated wall pressures) come
+// from there the same way, with exchange_boundary_ghosts(w.halo(), values).
 //
 // Boundary particles are static and built from the scene on every rank, so each rank holds all of them and
 // computes its own subdomain's; the exchange lists are made once per partition.
@@ -59,6 +61,9 @@ public:
     /// Overwrites the ghosts' entries of a per-particle array of `stride`-byte values (indexed like the fluid
     /// arrays) with their owners' present values; collective.
     void exchange_ghost_values(void* values, size_t stride);
+    /// Overwrites the entries of a per-boundary-particle array of `stride`-byte values for the wall particles
+    /// within reach of this subdomain that another rank's subdomain holds with that rank's values; collective.
+    void exchange_boundary_values(void* values, size_t stride);
     /// The partition in force.
     const RcbPartition<D>& partition() const { return rcb_; }
     /// Counters since the start.
@@ -84,6 +89,13 @@ private:
 template <int D, class T>
 void exchange_ghosts(Halo<D>* halo, std::vector<T>& values) {
     if (halo) halo->exchange_ghost_values(values.data(), sizeof(T));
+}
+
+/// The entries of a per-boundary-particle array for the wall particles near this subdomain that other ranks
+/// hold, from those ranks: Halo::exchange_boundary_values, or nothing without a halo (one process).
+template <int D, class T>
+void exchange_boundary_ghosts(Halo<D>* halo, std::vector<T>& values) {
+    if (halo) halo->exchange_boundary_values(values.data(), sizeof(T));
 }
 
 }  // namespace rivulet

@@ -74,6 +74,13 @@
 // 10% growth steps of the convergence limit are shorter too, and a scaling there would lose a share of the
 // steady pressure each time. The correction pressure p_c starts from zero every step and has no warm start.
 // Measurements: docs/solvers.md.
+//
+// Distributed (parallel/halo.h): every pass updates the owned particles. The ghosts' v_adv and d_ii are
+// exchanged once per step (the a_ii and Jacobi passes read them), and in every sweep their p (read by the
+// wall pressures and the S pass) and S (read by the Jacobi pass); a wall particle's p_b comes from the rank
+// whose subdomain holds it, the only one that has all its fluid neighbours (PressureBoundary::update). The
+// error and residual means are summed over the ranks in rank order, so every rank takes the same
+// iterations, Chebyshev restarts and dt.
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
@@ -81,6 +88,7 @@
 #include <vector>
 
 #include "boundaries/pressure_boundary_band2018.h"
+#include "parallel/halo.h"
 #include "solvers/chebyshev_wang2015.h"
 #include "solvers/convergence_dt.h"
 #include "solvers/neighbor_list.h"
@@ -117,17 +125,18 @@ public:
         if (!begin_projection_step(w, neighbors_, dt_limit_.limit(), dt_cap, dt, this->report_, early)) return early;
         const double dt_free = allowed_dt(w, 0.0);  // the step the CFL condition allows (dt may be shorter)
 
-        const size_t n = w.fluid.size();
+        // Per-particle arrays for all fluid particles (owned and ghosts), passes over the owned ones.
+        const size_t total = w.fluid.size(), n = w.owned_count();
         const size_t chunks = chunk_count(n, kGrain);
-        d_ii_.resize(n);
-        boundary_grad_.resize(n);
-        v_adv_.resize(n);
-        S_.resize(n);
-        a_ii_.resize(n);
-        drift_.resize(n);
-        b_.resize(n);
-        p_next_.resize(n);
-        surface_.resize(n);
+        d_ii_.resize(total);
+        boundary_grad_.resize(total);
+        v_adv_.resize(total);
+        S_.resize(total);
+        a_ii_.resize(total);
+        drift_.resize(total);
+        b_.resize(total);
+        p_next_.resize(total);
+        surface_.resize(total);
         err_sum_.resize(chunks);
         residual_sum_.resize(chunks);
 
@@ -158,6 +167,8 @@ public:
                 v_adv_[i] = v[i] + a[i] * fdt;
             }
         });
+        exchange_ghosts(w.halo(), v_adv_);
+        exchange_ghosts(w.halo(), d_ii_);
         // Predicted density change dt Drho_i of the advected velocities, diagonal a_ii, free-surface flags, the
         // steady pressure's warm start.
         parallel_for(*w.jobs, n, kGrain, [&](size_t b, size_t e) {
@@ -180,6 +191,7 @@ public:
                 p[i] = surface_[i] ? 0.0f : warm_scale * steady[i];
             }
         });
+        exchange_ghosts(w.halo(), p);
 
         boundary_pressure_.build(w);
         const SolverDef& s = w.def.solver;
@@ -202,7 +214,7 @@ public:
         dt_limit_.record(s, dt, steady_converged && converged_, iterations);
 
         // Pressure accelerations (from the cached gradients).
-        boundary_pressure_.update(p);
+        boundary_pressure_.update(p, w.halo());
         parallel_for(*w.jobs, n, kGrain, [&](size_t b, size_t e) {
             for (size_t i = b; i < e; ++i) {
                 const float inv_rho2 = 1.0f / (rho[i] * rho[i]);
@@ -245,7 +257,7 @@ private:
     // max(0, rho_i^l / rho0 - 1) of the last sweep.
     int solve(World<D>& w, float fdt, const std::vector<float>* floor, double tolerance, int min_iterations,
               int max_iterations, double& reached) {
-        const size_t n = w.fluid.size();
+        const size_t n = w.owned_count();
         const size_t chunks = chunk_count(n, kGrain);
         const float dt2 = fdt * fdt;
         const float m = w.c.mass, rho0 = w.c.rest_density, inv_rho0 = 1.0f / rho0;
@@ -264,7 +276,7 @@ private:
             const float omega = cheb_.next();
             const bool weighted = omega != 1.0f;
             // S_i = sum_j d_ij p_j + the boundary pressures' share, -dt^2 rho0 / rho_i^2 sum_b V_b p_b grad W_ib.
-            boundary_pressure_.update(p);
+            boundary_pressure_.update(p, w.halo());
             parallel_for(*w.jobs, n, kGrain, [&](size_t b, size_t e) {
                 for (size_t i = b; i < e; ++i) {
                     Vec<D> sum{}, bsum{};
@@ -275,6 +287,7 @@ private:
                     S_[i] = sum * (-dt2 * m) + bsum * (-dt2 * rho0 / (rho[i] * rho[i]));
                 }
             });
+            exchange_ghosts(w.halo(), S_);
             // Jacobi update into p_next, residual per chunk.
             parallel_for(*w.jobs, n, kGrain, [&](size_t b, size_t e) {
                 double es = 0.0, rs = 0.0;
@@ -311,13 +324,16 @@ private:
                 residual_sum_[b / kGrain] = rs;
             });
             p.swap(p_next_);
-            double total = 0.0, residual = 0.0;
+            exchange_ghosts(w.halo(), p);
+            double sums[3] = {0.0, 0.0, static_cast<double>(n)};  // compression, residual, particles
             for (size_t k = 0; k < chunks; ++k) {
-                total += err_sum_[k];
-                residual += residual_sum_[k];
+                sums[0] += err_sum_[k];
+                sums[1] += residual_sum_[k];
             }
-            reached = n ? total / static_cast<double>(n) : 0.0;
-            residual = n ? residual / static_cast<double>(n) : 0.0;
+            global_sums(w.comm, sums, 3);
+            const double count = sums[2];
+            reached = count > 0.0 ? sums[0] / count : 0.0;
+            const double residual = count > 0.0 ? sums[1] / count : 0.0;
             ++iterations;
             converged_ = residual <= tolerance;
             if (converged_ && iterations >= min_iterations) break;

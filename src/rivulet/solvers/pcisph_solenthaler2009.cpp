@@ -59,12 +59,16 @@
 //  - The present error is capped at 1% of rho0 per step (start_density(), pressure_solver.h, as DFSPH): a
 //    block starting 11% compressed (pressure_wave_2d) is relaxed over several steps instead of blowing up
 //    in the first.
+// Distributed (parallel/halo.h): every pass updates the owned particles; the acceleration pass reads the
+// ghosts' pressures and the next update their v*, so it exchanges both; the error and residual means are
+// summed over the ranks in rank order, so every rank takes the same iterations and dt.
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <memory>
 #include <vector>
 
+#include "parallel/halo.h"
 #include "solvers/convergence_dt.h"
 #include "solvers/neighbor_list.h"
 #include "solvers/pressure_solver.h"
@@ -109,13 +113,14 @@ public:
         if (!begin_projection_step(w, neighbors_, dt_limit_.limit(), dt_cap, dt, this->report_, early)) return early;
         const double dt_free = allowed_dt(w, 0.0);  // the step the CFL condition allows (dt may be shorter)
 
-        const size_t n = w.fluid.size();
+        // Per-particle arrays for all fluid particles (owned and ghosts), passes over the owned ones.
+        const size_t total = w.fluid.size(), n = w.owned_count();
         const size_t chunks = chunk_count(n, kGrain);
-        a_np_.resize(n);
-        v_pred_.resize(n);
-        boundary_grad_.resize(n);
-        surface_.resize(n);
-        correction_.resize(n);
+        a_np_.resize(total);
+        v_pred_.resize(total);
+        boundary_grad_.resize(total);
+        surface_.resize(total);
+        correction_.resize(total);
         err_sum_.resize(chunks);
         residual_sum_.resize(chunks);
 
@@ -195,7 +200,7 @@ private:
     template <class Source>
     int correct(World<D>& w, std::vector<float>& q, const std::vector<float>* base, float dt, float delta, double tolerance,
                 int min_iterations, int max_iterations, Source&& source, double& reached) {
-        const size_t n = w.fluid.size();
+        const size_t n = w.owned_count();
         const size_t chunks = chunk_count(n, kGrain);
         const float m = w.c.mass, rho0 = w.c.rest_density, inv_rho0 = 1.0f / rho0;
         std::vector<float>& p = w.fluid.p;
@@ -222,13 +227,15 @@ private:
                 err_sum_[b / kGrain] = es;
                 residual_sum_[b / kGrain] = rs;
             });
-            double total = 0.0, residual = 0.0;
+            double sums[3] = {0.0, 0.0, static_cast<double>(n)};  // error, residual, particles
             for (size_t k = 0; k < chunks; ++k) {
-                total += err_sum_[k];
-                residual += residual_sum_[k];
+                sums[0] += err_sum_[k];
+                sums[1] += residual_sum_[k];
             }
-            reached = n ? total / static_cast<double>(n) : 0.0;
-            residual = n ? residual / static_cast<double>(n) : 0.0;
+            global_sums(w.comm, sums, 3);
+            const double count = sums[2];
+            reached = count > 0.0 ? sums[0] / count : 0.0;
+            const double residual = count > 0.0 ? sums[1] / count : 0.0;
             ++iterations;
             pressure_accelerations(w, dt);
             converged_ = residual <= tolerance;
@@ -238,10 +245,12 @@ private:
     }
 
     // a_i = a_i^np + a_i^p (the core's pressure force, from the cached gradients) and v*_i = v_i + dt a_i.
+    // Distributed: the ghosts' p before, their v* after (the next update reads it).
     void pressure_accelerations(World<D>& w, float dt) {
         const float m = w.c.mass, rho0 = w.c.rest_density, inv_rho0_2 = 1.0f / (rho0 * rho0);
-        const std::vector<float>& p = w.fluid.p;
-        parallel_for(*w.jobs, w.fluid.size(), kGrain, [&](size_t b, size_t e) {
+        std::vector<float>& p = w.fluid.p;
+        exchange_ghosts(w.halo(), p);
+        parallel_for(*w.jobs, w.owned_count(), kGrain, [&](size_t b, size_t e) {
             for (size_t i = b; i < e; ++i) {
                 const float pi_term = p[i] * inv_rho0_2;
                 Vec<D> ai{};
@@ -251,6 +260,7 @@ private:
                 v_pred_[i] = w.fluid.v[i] + w.fluid.a[i] * dt;
             }
         });
+        exchange_ghosts(w.halo(), v_pred_);
     }
 
 protected:
