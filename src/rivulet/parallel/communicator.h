@@ -68,6 +68,17 @@ inline void global_sums(Communicator* comm, double* values, size_t count) {
     for (size_t r = 0; r < all.size(); r += count)
         for (size_t k = 0; k < count; ++k) values[k] += all[r + k];
 }
+/// The means over every rank's owned particles (`count` on this rank) of two per-chunk sums, each added in
+/// chunk order and then over the ranks in rank order: returns the first's mean, `second_mean` the second's.
+inline double global_chunk_means(Communicator* comm, const std::vector<double>& first, const std::vector<double>& second,
+                                 size_t count, double& second_mean) {
+    double sums[3] = {0.0, 0.0, static_cast<double>(count)};
+    for (double x : first) sums[0] += x;
+    for (double x : second) sums[1] += x;
+    global_sums(comm, sums, 3);
+    second_mean = sums[2] > 0.0 ? sums[1] / sums[2] : 0.0;
+    return sums[2] > 0.0 ? sums[0] / sums[2] : 0.0;
+}
 /// The largest of every rank's x.
 inline double global_max(Communicator& comm, double x) {
     const std::vector<double> all = comm.all_gather(&x, 1);

@@ -258,7 +258,6 @@ private:
     int solve(World<D>& w, float fdt, const std::vector<float>* floor, double tolerance, int min_iterations,
               int max_iterations, double& reached) {
         const size_t n = w.owned_count();
-        const size_t chunks = chunk_count(n, kGrain);
         const float dt2 = fdt * fdt;
         const float m = w.c.mass, rho0 = w.c.rest_density, inv_rho0 = 1.0f / rho0;
         const std::vector<float>& rho = w.fluid.rho;
@@ -325,15 +324,8 @@ private:
             });
             p.swap(p_next_);
             exchange_ghosts(w.halo(), p);
-            double sums[3] = {0.0, 0.0, static_cast<double>(n)};  // compression, residual, particles
-            for (size_t k = 0; k < chunks; ++k) {
-                sums[0] += err_sum_[k];
-                sums[1] += residual_sum_[k];
-            }
-            global_sums(w.comm, sums, 3);
-            const double count = sums[2];
-            reached = count > 0.0 ? sums[0] / count : 0.0;
-            const double residual = count > 0.0 ? sums[1] / count : 0.0;
+            double residual = 0.0;
+            reached = global_chunk_means(w.comm, err_sum_, residual_sum_, n, residual);
             ++iterations;
             converged_ = residual <= tolerance;
             if (converged_ && iterations >= min_iterations) break;

@@ -201,7 +201,6 @@ private:
     int correct(World<D>& w, std::vector<float>& q, const std::vector<float>* base, float dt, float delta, double tolerance,
                 int min_iterations, int max_iterations, Source&& source, double& reached) {
         const size_t n = w.owned_count();
-        const size_t chunks = chunk_count(n, kGrain);
         const float m = w.c.mass, rho0 = w.c.rest_density, inv_rho0 = 1.0f / rho0;
         std::vector<float>& p = w.fluid.p;
         int iterations = 0;
@@ -227,15 +226,8 @@ private:
                 err_sum_[b / kGrain] = es;
                 residual_sum_[b / kGrain] = rs;
             });
-            double sums[3] = {0.0, 0.0, static_cast<double>(n)};  // error, residual, particles
-            for (size_t k = 0; k < chunks; ++k) {
-                sums[0] += err_sum_[k];
-                sums[1] += residual_sum_[k];
-            }
-            global_sums(w.comm, sums, 3);
-            const double count = sums[2];
-            reached = count > 0.0 ? sums[0] / count : 0.0;
-            const double residual = count > 0.0 ? sums[1] / count : 0.0;
+            double residual = 0.0;
+            reached = global_chunk_means(w.comm, err_sum_, residual_sum_, n, residual);
             ++iterations;
             pressure_accelerations(w, dt);
             converged_ = residual <= tolerance;
