@@ -321,7 +321,9 @@ public:
             {"positionSlack", b.position_slack},
             {"wallDensity", b.gain != nullptr},
             {"solver", {{"name", d.solver.name}, {"cfl", d.solver.cfl}, {"dtMin", d.solver.dt_min}, {"dtMax", d.solver.dt_max},
-                        {"blowupDensityError", d.solver.blowup_density_error}}},
+                        {"blowupDensityError", d.solver.blowup_density_error}, {"maxDensityError", d.solver.max_density_error},
+                        {"minIterations", d.solver.min_iterations}, {"maxIterations", d.solver.max_iterations},
+                        {"vorticityConfinement", d.solver.pbf.vorticity_confinement}}},
         }
             .dump();
     }

@@ -794,6 +794,7 @@ class App {
       kineticEnergy: l.kineticEnergy ?? 0,
       potentialEnergy: l.potentialEnergy ?? 0,
       maxSpeed: l.maxSpeed ?? 0,
+      solverIterations: l.solverIterations ?? 0,
       field: this.view.field,
       fieldMin: l.fieldMin ?? 0,
       fieldMax: l.fieldMax ?? 0,

@@ -120,10 +120,10 @@ function chooseBackend(fresh) {
       gpuSim.destroy();
       gpuSim = null;
       sim.reset();
-      backendNotice = `WebGPU runs WCSPH only so far; ${missing}: restarted on WebAssembly`;
+      backendNotice = `WebGPU runs WCSPH and PBF so far; ${missing}: restarted on WebAssembly`;
       return 'restarted';
     }
-    backendNotice = `WebGPU runs WCSPH only so far; ${missing}: running on WebAssembly`;
+    backendNotice = `WebGPU runs WCSPH and PBF so far; ${missing}: running on WebAssembly`;
     return;
   }
   backendNotice = '';
@@ -258,6 +258,7 @@ async function gpuFrame(hdr, positions, field, capacity) {
   hdr[layout.fieldId] = config.field;
   hdr[layout.stepsDone] = r.steps;
   hdr[layout.advanceMs] = ms;
+  if (r.iterations) hdr[layout.solverIterations] = r.iterations.most;  // the batch's most, PBF
   hdr[layout.failed] = r.failure ? 1 : 0;
   hdr[layout.dimension] = dim;
   hdr[layout.generation] = generation;

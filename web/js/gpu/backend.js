@@ -1,15 +1,16 @@
 // The WebGPU compute backend: steps a scene that the C++ core (WebAssembly) loaded, validated and sampled,
 // with the particles on the GPU. The core's gpuSetupJson() gives every constant and the initial state; the
-// GPU runs the grid sort, the WCSPH passes and the diagnostics; one readback per batch (one animation
-// frame) brings back the dt log, the stats and the frame to draw.
+// GPU runs the grid sort, the WCSPH or PBF passes and the diagnostics; one readback per batch (one animation
+// frame) brings back the dt log, the stats, PBF's iteration counts and the frame to draw.
 //
 //     const gpu = await openDevice();
 //     const why = unsupported(setup);                      // "" when the GPU path runs this definition
 //     const g = new GpuSimulation(gpu.device, setup, arrays);
 //     const frame = await g.run(40, fieldId);              // steps, then {steps, time, stats, packed, failure}
-import { WG, MAX_BATCH, P } from './common.js';
+import { WG, MAX_BATCH, P, encodeDispatches } from './common.js';
 import { GridSort } from './grid.js';
 import { WcsphPasses, FAILURE } from './wcsph.js';
+import { PbfPasses, SOLVE_BYTES } from './pbf.js';
 import { StatsPasses, GPU_FIELDS } from './stats.js';
 
 export { openDevice } from './device.js';
@@ -18,12 +19,14 @@ export { GPU_FIELDS };
 /// What the GPU path does not run for a definition (setup from gpuSetupJson()), as one phrase, or "".
 export function unsupported(setup) {
   const missing = [];
-  if (setup.solver.name !== 'wcsph') missing.push(`solver ${setup.solver.name}`);
+  const solver = setup.solver.name, wcsph = solver === 'wcsph';
+  if (!wcsph && solver !== 'pbf') missing.push(`solver ${solver}`);
   if (setup.viscosity.model === 'laminar') missing.push('laminar viscosity');
   if (setup.viscosity.model === 'none') missing.push('viscosity model none');
-  if (setup.viscosity.xsph > 0) missing.push('XSPH (fluid.viscosity.xsph)');
+  // PBF smooths the velocities in its own step (as the core's); WCSPH's XSPH drift is not ported.
+  if (wcsph && setup.viscosity.xsph > 0) missing.push('XSPH (fluid.viscosity.xsph)');
   if (setup.surfaceTension > 0) missing.push('surface tension');
-  if (!setup.wallDensity) missing.push('walls without their own density');
+  if (wcsph && !setup.wallDensity) missing.push('walls without their own density');
   return missing.join(', ');
 }
 
@@ -43,6 +46,7 @@ export class GpuSimulation {
     this.step = setup.step;
     this.lastDt = 0;
     this.failure = null;
+    this.iterations = null;  // PBF: the last batch's iteration counts
     const dim = this.dim, n = this.n;
     // The grid covers the domain, the wall layers and a margin of one support radius, cells H wide.
     const H = setup.supportRadius;
@@ -72,19 +76,33 @@ export class GpuSimulation {
       state: buf(STATE_BYTES, 'state'), stats: buf(STATS_BYTES, 'stats'), dtLog: buf(LOG_BYTES, 'dtLog'),
       packed: buf(n * (dim + 1) * 4, 'packed'),
     });
-    this.frameBytes = STATE_BYTES + STATS_BYTES + LOG_BYTES + n * (dim + 1) * 4;
+    this.frameBytes = STATE_BYTES + STATS_BYTES + LOG_BYTES + SOLVE_BYTES + n * (dim + 1) * 4;
     this.staging = device.createBuffer({ size: this.frameBytes, usage: GPUBufferUsage.MAP_READ | GPUBufferUsage.COPY_DST, label: 'staging' });
+    this.grid = new GridSort(device, dim, b, n, this.cells);
+    this.statsPasses = new StatsPasses(device, dim, b, n);
+    this.wcsph = null;
+    this.pbf = null;
     this.setConstants(setup);
     this.upload(arrays);
-    this.grid = new GridSort(device, dim, b, n, this.cells);
-    this.wcsph = new WcsphPasses(device, dim, b, n, this.nb, this.cells);
-    this.statsPasses = new StatsPasses(device, dim, b, n);
-    // The initial state's densities and pressures (as the core has them at step 0).
+    // The initial state's densities (and WCSPH's pressures), as the core has them at step 0.
     device.queue.writeBuffer(b.params, 0, this.paramData);
     const enc = device.createCommandEncoder();
     this.grid.encode(enc);
-    this.wcsph.encode(enc, false, this.wcsph.densityOnly);
+    if (this.pbf) encodeDispatches(enc, this.pbf.densityOnly, 'count');
+    else this.wcsph.encode(enc, false, this.wcsph.densityOnly);
     device.queue.submit([enc.finish()]);
+  }
+
+  /// The solver's passes for `name` ('wcsph' or 'pbf'), made at the first use and kept across runtime
+  /// switches; this.pbf is null while WCSPH steps.
+  useSolver(name) {
+    if (name === 'pbf') {
+      this.pbfPasses ||= new PbfPasses(this.device, this.dim, this.b, this.n, this.nb);
+      this.pbf = this.pbfPasses;
+    } else {
+      this.wcsph ||= new WcsphPasses(this.device, this.dim, this.b, this.n, this.nb, this.cells);
+      this.pbf = null;
+    }
   }
 
   /// Writes the constants of `setup` (gpuSetupJson()) into the parameter block; the particles stay.
@@ -109,6 +127,8 @@ export class GpuSimulation {
     f[P.visc + 2] = setup.kernelSigma;
     f.set([setup.solver.cfl, setup.solver.dtMin, setup.solver.dtMax, setup.solver.blowupDensityError], P.step);
     f[P.density] = setup.densityDiffusion;
+    this.useSolver(setup.solver.name);
+    if (this.pbf) this.pbf.setConstants(setup, f, u, P);
     this.setup = setup;
     this.paramsDirty = true;
   }
@@ -178,7 +198,8 @@ export class GpuSimulation {
 
   /// Takes up to `steps` steps (at most MAX_BATCH; none once failed), computes the stats and the field
   /// `field` (a rivulet::Field number; the GPU's fields: GPU_FIELDS, others pack the pressure) and reads
-  /// them back. Resolves to {steps, time, step, dt, stats, packed (positions then field, a copy), failure}.
+  /// them back. Resolves to {steps, time, step, dt, stats, packed (positions then field, a copy), failure,
+  /// iterations (PBF: {most, short, mean, encoded} of the last batch that took steps, else null)}.
   async run(steps, field) {
     const device = this.device, b = this.b, n = this.n;
     const k = this.failure ? 0 : Math.max(0, Math.min(MAX_BATCH, steps | 0));
@@ -186,16 +207,23 @@ export class GpuSimulation {
     device.queue.writeBuffer(b.params, 0, this.paramData);
     this.paramsDirty = false;
     device.queue.writeBuffer(b.state, 4, new Uint32Array([0]));  // steps of this batch
+    const pbf = this.pbf;
+    if (pbf) device.queue.writeBuffer(pbf.own.solve, 0, new Uint32Array(SOLVE_BYTES / 4));
     const enc = device.createCommandEncoder();
     for (let s = 0; s < k; ++s) {
-      this.grid.encode(enc);
-      this.wcsph.encode(enc, this.f32[P.density] > 0);
+      if (pbf) pbf.encode(enc, this.grid);
+      else {
+        this.grid.encode(enc);
+        this.wcsph.encode(enc, this.f32[P.density] > 0);
+      }
     }
     this.statsPasses.encode(enc);
     let o = 0;
     enc.copyBufferToBuffer(b.state, 0, this.staging, o, STATE_BYTES); o += STATE_BYTES;
     enc.copyBufferToBuffer(b.stats, 0, this.staging, o, STATS_BYTES); o += STATS_BYTES;
     enc.copyBufferToBuffer(b.dtLog, 0, this.staging, o, LOG_BYTES); o += LOG_BYTES;
+    if (pbf) enc.copyBufferToBuffer(pbf.own.solve, 0, this.staging, o, SOLVE_BYTES);
+    o += SOLVE_BYTES;
     enc.copyBufferToBuffer(b.packed, 0, this.staging, o, n * (this.dim + 1) * 4);
     device.queue.submit([enc.finish()]);
     await this.staging.mapAsync(GPUMapMode.READ);
@@ -213,9 +241,16 @@ export class GpuSimulation {
     if (taken > 0) this.lastDt = log[taken - 1];
     this.step += taken;
     if (state[0] && !this.failure) this.failure = this.message(state[0], statef);
-    const packed = new Float32Array(bytes, STATE_BYTES + STATS_BYTES + LOG_BYTES, n * (this.dim + 1)).slice();
+    // PBF: the batch's most iterations in a step, steps that needed more than were encoded, their mean.
+    if (pbf && taken > 0) {
+      const solve = new Uint32Array(bytes, STATE_BYTES + STATS_BYTES + LOG_BYTES, SOLVE_BYTES / 4);
+      this.iterations = { most: solve[2], short: solve[3], mean: solve[5] ? solve[4] / solve[5] : 0, encoded: pbf.iterations };
+      pbf.adapt(solve);
+    }
+    const iterations = pbf ? this.iterations : null;
+    const packed = new Float32Array(bytes, STATE_BYTES + STATS_BYTES + LOG_BYTES + SOLVE_BYTES, n * (this.dim + 1)).slice();
     const result = {
-      steps: taken, time: this.time, step: this.step, dt: this.lastDt, packed, failure: this.failure,
+      steps: taken, time: this.time, step: this.step, dt: this.lastDt, packed, failure: this.failure, iterations,
       stats: { kineticEnergy: stats[0], potentialEnergy: stats[1], densityErrorAvg: stats[2], densityErrorMax: stats[3], maxSpeed: stats[4] },
     };
     this.staging.unmap();
@@ -270,6 +305,7 @@ export class GpuSimulation {
   /// Frees the GPU buffers.
   destroy() {
     for (const x of Object.values(this.b)) x.destroy();
+    this.pbfPasses?.destroy();
     this.staging.destroy();
   }
 }
