@@ -1,10 +1,13 @@
 // The WebGPU backend on Chromium's software adapter (SwiftShader; docs/web.md, WebGPU): the same steps as
-// the core at a pinned dt (summation density and delta-SPH), a dam break to t = 0.5 s, and the page's choice of backend (WebGPU where an
+// the core at a pinned dt (summation density and delta-SPH), a dam break to t = 0.5 s, PBF (a tank at rest,
+// the dam break against Martin & Moyce and against the core), and the page's choice of backend (WebGPU where an
 // adapter exists and the options allow, WebAssembly with a notice otherwise). SwiftShader runs compute on
 // the CPU at a few milliseconds per dispatch, so the scenes are a few hundred particles.
 import assert from 'node:assert/strict';
+import { readFileSync } from 'node:fs';
+import { join } from 'node:path';
 import { after, before, describe, it } from 'node:test';
-import { canvasPixels, differingFraction, frames, launch, openPage, record, shot, startServer, webgpuArgs } from './helpers.mjs';
+import { canvasPixels, differingFraction, frames, launch, openPage, record, root, shot, startServer, webgpuArgs } from './helpers.mjs';
 
 let server, browser;
 before(async () => {
@@ -49,6 +52,91 @@ function compare(a, b) {
     pmax = Math.max(pmax, Math.abs(a.p[i]));
   }
   return { dx, drho, dp, pmax };
+}
+
+
+/// Martin & Moyce (1952), Table 2: [T, Z] with T = t sqrt(2 g / a), Z = front / a (tests/data).
+const martinMoyce = readFileSync(join(root, 'tests', 'data', 'martin_moyce_1952_front.csv'), 'utf8').split('\n')
+  .filter((l) => /^[0-9]/.test(l)).map((l) => l.split(',').map(Number));
+
+/// Surge front (m), as tests/test_validation_common.h: the largest x among particles with at least two others
+/// within `radius` (spray ahead of the front is not the front), plus half a spacing.
+function surgeFront(pos, n, radius, spacing) {
+  const order = Array.from({ length: n }, (_, i) => i).sort((a, b) => pos[2 * b] - pos[2 * a]);
+  for (const i of order) {
+    let near = 0;
+    for (let j = 0; j < n && near < 2; ++j) {
+      if (j !== i && Math.hypot(pos[2 * i] - pos[2 * j], pos[2 * i + 1] - pos[2 * j + 1]) < radius) ++near;
+    }
+    if (near >= 2) return pos[2 * i] + 0.5 * spacing;
+  }
+  return 0;
+}
+
+/// Linear interpolation of samples [[T, Z]...] (sorted by T), clamped outside them.
+function interpolate(s, T) {
+  if (T <= s[0][0]) return s[0][1];
+  if (T >= s.at(-1)[0]) return s.at(-1)[1];
+  const k = s.findIndex(([t]) => t >= T);
+  const [t0, z0] = s[k - 1], [t1, z1] = s[k];
+  return z0 + (z1 - z0) * (T - t0) / (t1 - t0);
+}
+
+/// The 2D dam break (a = 0.146 m) on PBF at `spacing` on `backend`, sampled every `every` steps to
+/// t = 0.28 s (T = 3.25): [{T, Z}] of the surge front, the deepest penetration past a wall plane (m), the
+/// mean density errors and the particle count. One run per backend, shared by the tests below.
+const damBreaks = new Map();
+function pbfDamBreak(backend, spacing = 0.0146, every = 8) {
+  const key = `${backend} ${spacing}`;
+  if (!damBreaks.has(key)) damBreaks.set(key, (async () => {
+    const a = 0.146, tank = [0.584, 0.4];
+    const o = { particle_spacing: spacing, 'solver.name': 'pbf', backend };
+    const page = await openPage(browser.context, `${server.url}?${query({ scene: 'dam_break_2d', ...o })}`);
+    await page.evaluate(() => window.rivulet.pause());
+    await page.evaluate(() => window.rivulet.reset());
+    await page.waitForFunction(() => window.rivulet.stats().step === 0, null, { timeout: 30000, polling: 50 });
+    const front = [], errors = [];
+    let penetration = 0, s, n = 0, mostIterations = 0;
+    for (let k = 0; ; k += every) {
+      const q = await page.evaluate(async () => {
+        const p = await window.rivulet.particles();
+        return { s: window.rivulet.stats(), n: p.count, pos: Array.from(p.positions) };
+      });
+      s = q.s;
+      n = q.n;
+      assert.equal(s.backend, backend);
+      assert.equal(s.failed, null);
+      for (let i = 0; i < n; ++i) {
+        const x = q.pos[2 * i], y = q.pos[2 * i + 1];
+        penetration = Math.max(penetration, -x, -y, x - tank[0], y - tank[1]);
+      }
+      const T = s.time * Math.sqrt(2 * 9.81 / a);
+      front.push([T, surgeFront(q.pos, n, 1.5 * spacing, spacing) / a]);
+      if (k > 0) errors.push(s.densityErrorAvg);
+      mostIterations = Math.max(mostIterations, s.solverIterations);
+      if (s.time >= 0.28) break;
+      await page.evaluate((m) => window.rivulet.step(m), every);
+      await page.waitForFunction((m) => window.rivulet.stats().step >= m, k + every, { timeout: 120000, polling: 50 });
+    }
+    assert.deepEqual(page.errors, []);
+    await page.close();
+    const meanError = errors.reduce((x, y) => x + y, 0) / errors.length;
+    return { front, penetration, meanError, n, spacing, mostIterations, steps: s.step };
+  })());
+  return damBreaks.get(key);
+}
+
+/// Worst relative error of the front against Martin & Moyce for 0.8 <= T <= 3 at the best global time
+/// shift within +-0.2 (the experiment's release instant; tests/test_solver_cases.h).
+function frontError(front) {
+  let best = { error: Infinity, shift: 0 };
+  for (let k = -40; k <= 40; ++k) {
+    const dT = 0.005 * k;
+    let worst = 0;
+    for (const [T, Z] of martinMoyce) if (T >= 0.8 && T <= 3.0) worst = Math.max(worst, Math.abs(interpolate(front, T + dT) - Z) / Z);
+    if (worst < best.error - 1e-12) best = { error: worst, shift: dT };
+  }
+  return best;
 }
 
 describe('WebGPU backend', () => {
@@ -135,6 +223,66 @@ describe('WebGPU backend', () => {
     }
     assert.deepEqual(page.errors, []);
     await page.close();
+  });
+
+  it('PBF: a tank at rest keeps its mean density error within solver.max_density_error', async () => {
+    // The 2D tank at 10 mm (400 particles) at the 1% operating point of the core's PBF tank test
+    // (test_solver_pbf.cpp), 100 steps of 2 ms from the rest lattice.
+    const tolerance = 0.01;
+    const o = { scene: 'hydrostatic_2d', particle_spacing: 0.01, 'solver.name': 'pbf', 'solver.max_density_error': tolerance, backend: 'webgpu' };
+    const page = await openPage(browser.context, `${server.url}?${query(o)}`);
+    await page.evaluate(() => window.rivulet.pause());
+    await page.evaluate(() => window.rivulet.reset());
+    await page.waitForFunction(() => window.rivulet.stats().step === 0, null, { timeout: 30000, polling: 50 });
+    const samples = [];
+    for (let k = 10; k <= 100; k += 10) {
+      await page.evaluate(() => window.rivulet.step(10));
+      await page.waitForFunction((m) => window.rivulet.stats().step >= m, k, { timeout: 60000, polling: 50 });
+      const s = await page.evaluate(() => window.rivulet.stats());
+      assert.equal(s.backend, 'webgpu');
+      assert.equal(s.notice, '');
+      assert.equal(s.failed, null);
+      samples.push({ step: s.step, time: s.time, err: s.densityErrorAvg, iterations: s.solverIterations, vmax: s.maxSpeed });
+    }
+    assert.deepEqual(page.errors, []);
+    await page.close();
+    record('webgpu_pbf_tank', samples);
+    // The solve stops once the mean residual, which bounds the mean compression from above, is within the
+    // tolerance; a step cut short by the iteration limit (the core's 100) would show as 100 iterations.
+    // From the second batch on: the first one starts from 16 encoded iterations before adapting.
+    for (const x of samples.slice(1)) {
+      assert.ok(x.err <= tolerance, `mean density error ${x.err} at t = ${x.time} s above ${tolerance}`);
+      assert.ok(x.iterations < 100, `${x.iterations} iterations at t = ${x.time} s`);
+    }
+    // At rest: the largest speed a tenth of the free fall from the surface, sqrt(2 g 0.2 m) = 2 m/s, or less
+    // (the core's tank settles to ~0.05 m/s).
+    assert.ok(samples.at(-1).vmax < 0.1 * Math.sqrt(2 * 9.81 * 0.2), `max speed ${samples.at(-1).vmax} m/s`);
+  });
+
+  it('PBF: the dam break front follows Martin & Moyce within 10%, no particle through a wall', async () => {
+    const r = await pbfDamBreak('webgpu');
+    const fit = frontError(r.front);
+    record('webgpu_pbf_dam_break', { ...r, fit });
+    // 10%: the core's criterion (tests/test_solver_cases.h): the experiment's run-to-run scatter and the
+    // free-slip floor, with the front resolved to half a spacing, 5% of a at a / 10.
+    assert.ok(fit.error <= 0.1, `front off Martin & Moyce by ${(100 * fit.error).toFixed(1)}% (shift ${fit.shift})`);
+    // No leak (tests/test_solver_cases.h, expect_no_leak): no particle centre reaches the first wall layer,
+    // half a spacing behind the wall plane.
+    assert.ok(r.penetration < 0.5 * r.spacing, `a particle ${r.penetration / r.spacing} spacings past a wall plane`);
+  });
+
+  it('PBF: the dam break on WebGPU agrees with the WebAssembly core', async () => {
+    const gpu = await pbfDamBreak('webgpu');
+    const cpu = await pbfDamBreak('wasm');
+    const T = 2;
+    const zg = interpolate(gpu.front, T), zc = interpolate(cpu.front, T);
+    record('webgpu_vs_wasm_pbf_dam_break', { T, zg, zc, gpuError: gpu.meanError, cpuError: cpu.meanError, gpuSteps: gpu.steps, cpuSteps: cpu.steps });
+    assert.equal(gpu.n, cpu.n);
+    // The same solver with float32 sums in another order, and an iteration count that catches up with the
+    // batches: the front within 2 spacings, the mean density error within a factor 2.
+    assert.ok(Math.abs(zg - zc) * 0.146 < 2 * gpu.spacing, `front at T = ${T}: ${zg} a on WebGPU, ${zc} a on WebAssembly`);
+    assert.ok(gpu.meanError < 2 * cpu.meanError && cpu.meanError < 2 * gpu.meanError,
+      `mean density error ${gpu.meanError} on WebGPU, ${cpu.meanError} on WebAssembly`);
   });
 
   it('the page runs on WebGPU, and on WebAssembly when asked', async () => {

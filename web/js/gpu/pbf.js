@@ -580,15 +580,13 @@ ${stateStruct(false)}
   }
 
   /// Sets the next batch's iteration count from a batch's solve block (Uint32Array view of SOLVE_BYTES):
-  /// more where steps needed more than were encoded, down to the most used plus a quarter otherwise.
+  /// twice as many where steps needed more than were encoded; otherwise towards twice the most used plus 2
+  /// (a tank at rest takes 2 to 10 from step to step), by at most a quarter per batch.
   adapt(solve) {
-    const most = solve[2], short = solve[3];
+    const most = solve[2], short = solve[3], steps = solve[5];
     const lo = Math.max(1, this.minIterations), hi = this.maxIterations;
     if (short > 0) this.iterations = Math.min(hi, 2 * this.iterations);
-    else if (solve[5] > 0) {
-      const want = most + Math.max(2, Math.ceil(most / 4));
-      if (want < this.iterations) this.iterations = Math.max(lo, want);
-    }
+    else if (steps > 0) this.iterations = Math.max(lo, Math.min(this.iterations, Math.max(2 * most + 2, Math.ceil(0.75 * this.iterations))));
   }
 
   /// Records one step (both grid builds included) into `encoder`; `grid`: the GridSort.
