@@ -26,7 +26,8 @@
 // that needed more than were encoded, from which adapt() sets the count of the next batch: no readback
 // per step.
 //
-//     const p = new PbfPasses(device, dim, buffers, n, nb, setup);
+//     const p = new PbfPasses(device, dim, buffers, n, nb);
+//     p.setConstants(setup, f32, u32, P);   // into the parameter block's views
 //     p.encode(encoder, grid);   // one step, grid builds included
 //     p.adapt(solve);            // after the batch's readback (the Solve block, SOLVE_BYTES)
 import { WG, WG_REDUCE, MAX_BATCH, prelude, encodeDispatches, neighbourLoop, pipeline, bindGroup } from './common.js';
