@@ -73,6 +73,7 @@ void print_summary(const Simulation& sim, const Tally& tally, double wall, const
     if (comm) {
         // Per step, averaged over the ranks: the time inside communication calls (halo, migration,
         // reductions, gathers for output, and the waits for slower ranks) and the rest; bytes all ranks sent.
+        const double calls = static_cast<double>(comm->calls);  // this rank's; every rank makes the same calls
         const double mine[2] = {comm->seconds, static_cast<double>(comm->bytes_sent)};
         const std::vector<double> all = comm->all_gather(mine, 2);
         double exchange = 0.0, bytes = 0.0;
@@ -82,9 +83,9 @@ void print_summary(const Simulation& sim, const Tally& tally, double wall, const
         }
         exchange /= comm->size();
         const double per = tally.steps ? 1e3 / steps : 0.0;
-        std::printf("ranks: %d, %.3f ms per step: compute %.3f ms, communication %.3f ms; %.0f bytes sent per step "
-                    "(all ranks)\n",
-                    comm->size(), wall * per, (wall - exchange) * per, exchange * per,
+        std::printf("ranks: %d, %.3f ms per step: compute %.3f ms, communication %.3f ms in %.1f calls; %.0f bytes sent "
+                    "per step (all ranks)\n",
+                    comm->size(), wall * per, (wall - exchange) * per, exchange * per, calls * per * 1e-3,
                     tally.steps ? bytes / steps : 0.0);
     }
     std::printf("%s %s steps in %s (%.0f steps/s), %s particles, t = %.4g s, mean dt %.3g s, "

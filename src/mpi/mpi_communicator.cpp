@@ -9,10 +9,10 @@ namespace rivulet {
 
 namespace {
 
-// Adds the wall time of its scope to a communicator's seconds.
+// Adds the wall time of its scope to a communicator's seconds, and one to its calls.
 class Timed {
 public:
-    explicit Timed(Communicator& c) : c_(c), t0_(std::chrono::steady_clock::now()) {}
+    explicit Timed(Communicator& c) : c_(c), t0_(std::chrono::steady_clock::now()) { ++c_.calls; }
     ~Timed() { c_.seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count(); }
 
 private:

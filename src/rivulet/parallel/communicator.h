@@ -38,6 +38,7 @@ public:
 
     double seconds = 0.0;     ///< Wall time spent inside communication calls (s), for measurements.
     uint64_t bytes_sent = 0;  ///< Bytes this rank sent to other ranks.
+    uint64_t calls = 0;       ///< Communication calls made (exchanges, gathers, broadcasts), for measurements.
 };
 
 /// The communicator of a run in one process: rank 0 of 1.
