@@ -1,6 +1,6 @@
 // Distributed runs against the run in one process: the halo gives every particle its whole neighbour set,
-// migration loses and duplicates no particle, and WCSPH, DFSPH, PCISPH and IISPH follow the single-process run
-// to round-off.
+// migration loses and duplicates no particle, and WCSPH, DFSPH, PCISPH, IISPH and PBF follow the single-process
+// run to round-off.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -225,7 +225,7 @@ TEST(Distributed, Wcsph3DDamBreakFollowsTheSingleProcessRunFor50Steps) {
     expect_wcsph_follows_single_process("dam_break_3d", 0.03);
 }
 
-// An iterative solver (DFSPH, PCISPH, IISPH) over its first `steps` steps on all ranks against the same run
+// An iterative solver (DFSPH, PCISPH, IISPH, PBF) over its first `steps` steps on all ranks against the same run
 // in one process (on every rank): the same dt and iteration counts at every step, and positions, velocities
 // and densities by id. The density tolerance is one at which the scene's solves take more than their fewest
 // iterations in some steps.
@@ -313,6 +313,14 @@ TEST(Distributed, Iisph3DDamBreakFollowsTheSingleProcessRunFor40Steps) {
     expect_solver_follows_single_process("iisph", "dam_break_3d", 0.01, 40, "0.0001");
 }
 
+TEST(Distributed, Pbf2DDamBreakFollowsTheSingleProcessRunFor50Steps) {
+    expect_solver_follows_single_process("pbf", "dam_break_2d", 0.004, 50, "0.001");
+}
+// At 15 mm (1,539 particles): the same comparison as at 10 mm, in a sixth of the time.
+TEST(Distributed, Pbf3DDamBreakFollowsTheSingleProcessRunFor40Steps) {
+    expect_solver_follows_single_process("pbf", "dam_break_3d", 0.015, 40, "0.0001");
+}
+
 TEST(Distributed, ABlowUpStopsEveryRankWithTheSameMessage) {
     // The dam break's largest compression lies on one rank (at the bottom, where the column presses);
     // a blow-up threshold below it stops the run there, and every rank must stop at the same step with
@@ -330,18 +338,18 @@ TEST(Distributed, ABlowUpStopsEveryRankWithTheSameMessage) {
     for (const std::vector<char>& m : all) EXPECT_EQ(std::string(m.begin(), m.end()), r.message);
 }
 
-TEST(Distributed, OtherSolversSayTheyAreNotYetDistributed) {
+TEST(Distributed, WhatIsNotYetDistributedSaysSo) {
     MpiCommunicator comm;
-    SimulationDef def = load_scene(find_scene("dam_break_2d"), {"solver.name=pbf", "particle_spacing=0.02"});
+    SimulationDef def = load_scene(find_scene("dam_break_2d"), {"fluid.surface_tension=0.07", "particle_spacing=0.02"});
     if (comm.size() == 1) {
         EXPECT_NO_THROW(Simulation(def, nullptr, &comm));
         return;
     }
     try {
         Simulation sim(def, nullptr, &comm);
-        FAIL() << "pbf ran distributed";
+        FAIL() << "surface tension ran distributed";
     } catch (const SetupError& e) {
-        EXPECT_NE(std::string(e.what()).find("solver.name \"pbf\" is not yet distributed"), std::string::npos) << e.what();
+        EXPECT_NE(std::string(e.what()).find("fluid.surface_tension is not yet distributed"), std::string::npos) << e.what();
     }
 }
 

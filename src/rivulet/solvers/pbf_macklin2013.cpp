@@ -54,12 +54,23 @@
 // - Pressure: the correction is the symplectic step of the SPH pressure force, dx_i = -dt^2 sum_j m
 //   (p_i / rho_i^2 + p_j / rho_j^2) grad W_ij, so p_i = -rho_i^2 lambda_i / (rho0 dt^2) with the step's
 //   accumulated lambda_i.
+//
+// Distributed (parallel/halo.h): every pass updates the owned particles. The second sort, at the predicted
+// positions, migrates and sends the ghosts their predicted x and v; in every iteration the ghosts' multiplier
+// increments (read by the correction) and, after it, their positions (read by the next evaluation) are
+// exchanged; before vorticity confinement and XSPH their densities and velocities, and the vorticities
+// before the eta pass. The compression and residual means are summed over the ranks in rank order, so every
+// rank takes the same iterations. The last two passes query the grid at the corrected positions: a pair that
+// only the iterations brought within H across a cut, beyond the ghosts sent at the predicted positions, is
+// not seen there (one process sees it).
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <memory>
 #include <vector>
 
+#include "parallel/communicator.h"
+#include "parallel/halo.h"
 #include "solvers/pressure_solver.h"
 
 namespace rivulet {
@@ -73,8 +84,6 @@ template <int D>
 class Pbf final : public PressureSolver<D> {
 public:
     StepResult step(World<D>& w, double dt_cap) override {
-        const size_t n = w.fluid.size();
-        resize(n);
         w.sort_particles();
         w.compute_density();
         double avg = 0.0;
@@ -94,14 +103,17 @@ public:
         }
         const float fdt = static_cast<float>(dt);
 
-        // Prediction, then neighbours at the predicted positions.
-        parallel_for(*w.jobs, n, 4 * kGrain, [&](size_t b, size_t e) {
+        // Prediction, then neighbours at the predicted positions (the ghosts' from their owners).
+        parallel_for(*w.jobs, w.owned_count(), 4 * kGrain, [&](size_t b, size_t e) {
             for (size_t i = b; i < e; ++i) {
                 w.fluid.v[i] += w.fluid.a[i] * fdt;
                 w.fluid.x[i] += w.fluid.v[i] * fdt;
             }
         });
         w.sort_particles();
+        // Per-particle arrays for all fluid particles (owned and ghosts), passes over the owned ones.
+        const size_t n = w.owned_count();
+        resize(w.fluid.size(), n);
         parallel_for(*w.jobs, n, 4 * kGrain, [&](size_t b, size_t e) {
             for (size_t i = b; i < e; ++i) {
                 x_pred_[i] = w.fluid.x[i];
@@ -150,24 +162,25 @@ public:
     }
 
 private:
-    void resize(size_t n) {
-        lambda_.resize(n);
-        increment_.resize(n);
-        fluid_end_.resize(n);
-        boundary_end_.resize(n);
-        lists_.resize(chunk_count(n, kGrain));
-        dx_.resize(n);
-        x_pred_.resize(n);
-        v_pred_.resize(n);
-        omega_.resize(n);
-        partial_.resize(chunk_count(n, kGrain));
-        partial_res_.resize(chunk_count(n, kGrain));
+    // Arrays read at neighbours for all `total` fluid particles, the others for the `owned` ones.
+    void resize(size_t total, size_t owned) {
+        lambda_.resize(owned);
+        increment_.resize(total);
+        fluid_end_.resize(owned);
+        boundary_end_.resize(owned);
+        lists_.resize(chunk_count(owned, kGrain));
+        dx_.resize(owned);
+        x_pred_.resize(owned);
+        v_pred_.resize(owned);
+        omega_.resize(total);
+        partial_.resize(chunk_count(owned, kGrain));
+        partial_res_.resize(chunk_count(owned, kGrain));
     }
 
-    // Fluid (self included) and boundary neighbours of every particle at the current positions, per kGrain
-    // chunk (one parallel pass, no atomics; buffers keep their capacity from step to step).
+    // Fluid (self included) and boundary neighbours of every owned particle at the current positions, per
+    // kGrain chunk (one parallel pass, no atomics; buffers keep their capacity from step to step).
     void build_lists(const World<D>& w) {
-        parallel_for(*w.jobs, w.fluid.size(), kGrain, [&](size_t b, size_t e) {
+        parallel_for(*w.jobs, w.owned_count(), kGrain, [&](size_t b, size_t e) {
             Lists& l = lists_[b / kGrain];
             l.fluid.clear();
             l.boundary.clear();
@@ -224,7 +237,7 @@ private:
         const Kernel<D>& W = w.c.kernel;
         const float rho0 = w.c.rest_density;
         if (length_squared(w.c.gravity) == 0.0f) return;
-        parallel_for(*w.jobs, w.fluid.size(), kGrain, [&](size_t b, size_t e) {
+        parallel_for(*w.jobs, w.owned_count(), kGrain, [&](size_t b, size_t e) {
             for (size_t i = b; i < e; ++i) {
                 const Vec<D> xi = w.fluid.x[i];
                 Vec<D> acc{};
@@ -241,14 +254,15 @@ private:
 
     // rho_i at the current positions and the projected Jacobi update of the accumulated multiplier,
     //     lambda_i <- min(lambda_i - C_i / (sum_k |grad_k C_i|^2 + eps), 0),   C_i = rho_i / rho0 - 1,
-    // with the increment kept in increment_ for the next correction. Returns the mean compression
-    // max(C_i, 0); `residual` is the mean complementarity residual (|C_i| where lambda_i < 0 after the update,
-    // max(C_i, 0) where lambda_i = 0).
+    // with the increment kept in increment_ for the next correction. Returns
+    // the mean compression max(C_i, 0) over all ranks; `residual` is the mean complementarity residual (|C_i|
+    // where lambda_i < 0 after the update, max(C_i, 0) where lambda_i = 0).
     double evaluate(World<D>& w, double& residual) {
         const Kernel<D>& W = w.c.kernel;
         const float m = w.c.mass, rho0 = w.c.rest_density, inv_rho0 = 1.0f / rho0;
         std::vector<float>& lambda = lambda_;
-        parallel_for(*w.jobs, w.fluid.size(), kGrain, [&](size_t b, size_t e) {
+        const size_t n = w.owned_count();
+        parallel_for(*w.jobs, n, kGrain, [&](size_t b, size_t e) {
             double sum = 0.0, res = 0.0;
             for (size_t i = b; i < e; ++i) {
                 float fluid_sum = 0.0f, boundary_sum = 0.0f, sq = 0.0f;
@@ -278,19 +292,17 @@ private:
             partial_[b / kGrain] = sum;
             partial_res_[b / kGrain] = res;
         });
-        const double count = static_cast<double>(std::max<size_t>(w.fluid.size(), 1));
-        double s = 0.0, r = 0.0;
-        for (double p : partial_) s += p;
-        for (double p : partial_res_) r += p;
-        residual = r / count;
-        return s / count;
+        return global_chunk_means(w.comm, partial_, partial_res_, n, residual);
     }
 
-    // One Jacobi position correction with the multiplier increments in increment_.
+    // One Jacobi position correction with the multiplier increments in increment_ (the ghosts' first from
+    // their owners); afterwards the ghosts' corrected positions.
     void correct(World<D>& w, float dt) {
         const Kernel<D>& W = w.c.kernel;
         const float m = w.c.mass, inv_rho0 = 1.0f / w.c.rest_density;
-        parallel_for(*w.jobs, w.fluid.size(), kGrain, [&](size_t b, size_t e) {
+        const size_t n = w.owned_count();
+        exchange_ghosts(w.halo(), increment_);
+        parallel_for(*w.jobs, n, kGrain, [&](size_t b, size_t e) {
             for (size_t i = b; i < e; ++i) {
                 const float li = increment_[i];
                 Vec<D> d{};
@@ -306,12 +318,13 @@ private:
             }
         });
         const float inv_dt = 1.0f / dt;
-        parallel_for(*w.jobs, w.fluid.size(), 4 * kGrain, [&](size_t b, size_t e) {
+        parallel_for(*w.jobs, n, 4 * kGrain, [&](size_t b, size_t e) {
             for (size_t i = b; i < e; ++i) {
                 w.fluid.x[i] += dx_[i];
                 w.fluid.v[i] += dx_[i] * inv_dt;  // v = (x* - x) / dt, kept up to date
             }
         });
+        exchange_ghosts(w.halo(), w.fluid.x);
     }
 
     void vorticity_and_xsph(World<D>& w, float dt) {
@@ -320,7 +333,9 @@ private:
         const float c_xsph = static_cast<float>(w.def.fluid.viscosity.xsph);
         const bool vort = vorticity_ > 0.0f;
         if (!vort && c_xsph <= 0.0f) return;
-        const size_t n = w.fluid.size();
+        const size_t n = w.owned_count();
+        exchange_ghosts(w.halo(), w.fluid.rho);
+        exchange_ghosts(w.halo(), w.fluid.v);
         if (vort) {
             parallel_for(*w.jobs, n, kGrain, [&](size_t b, size_t e) {
                 for (size_t i = b; i < e; ++i) {
@@ -335,6 +350,7 @@ private:
                     omega_[i] = om;
                 }
             });
+            exchange_ghosts(w.halo(), omega_);
         }
         parallel_for(*w.jobs, n, kGrain, [&](size_t b, size_t e) {
             for (size_t i = b; i < e; ++i) {
