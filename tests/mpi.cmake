@@ -17,4 +17,13 @@ if(RIVULET_MPI)
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mpi/bad_scene.sh "${MPIRUN_EXECUTABLE} --allow-run-as-root --oversubscribe" $<TARGET_FILE:rivulet_cli>
                    ${CMAKE_CURRENT_SOURCE_DIR}/cli/bad_scenes/negative_spacing.json ${CMAKE_CURRENT_BINARY_DIR}/mpi_bad)
   set_tests_properties(mpi.cli.pvtp mpi.cli.bad_scene PROPERTIES TIMEOUT 120 PROCESSORS 2)
+  # Validation cases under mpirun -np 2, judged as their GoogleTest cases are (validation_cases.py): the 2D
+  # Martin & Moyce surge front and the 3D dam break's no leak, no explosion, no energy gain.
+  foreach(case dam_break_2d dam_break_3d)
+    add_test(NAME mpi.validation.${case}
+             COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/mpi/validation_cases.py --case ${case} --np 2
+                     --mpirun "${MPIRUN_EXECUTABLE} --allow-run-as-root --oversubscribe" --rivulet $<TARGET_FILE:rivulet_cli>
+                     --work ${CMAKE_CURRENT_BINARY_DIR}/mpi_validation)
+    set_tests_properties(mpi.validation.${case} PROPERTIES TIMEOUT 300 PROCESSORS 2)
+  endforeach()
 endif()

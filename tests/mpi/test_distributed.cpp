@@ -316,7 +316,7 @@ TEST(Distributed, Iisph3DDamBreakFollowsTheSingleProcessRunFor40Steps) {
 TEST(Distributed, Pbf2DDamBreakFollowsTheSingleProcessRunFor50Steps) {
     expect_solver_follows_single_process("pbf", "dam_break_2d", 0.004, 50, "0.001");
 }
-// At 15 mm (1,539 particles): the same comparison as at 10 mm, in a sixth of the time.
+// At 15 mm (1,539 particles): the comparison of 10 mm (32 s on 2 ranks) in 2 s.
 TEST(Distributed, Pbf3DDamBreakFollowsTheSingleProcessRunFor40Steps) {
     expect_solver_follows_single_process("pbf", "dam_break_3d", 0.015, 40, "0.0001");
 }
