@@ -254,9 +254,9 @@ private:
 
     // rho_i at the current positions and the projected Jacobi update of the accumulated multiplier,
     //     lambda_i <- min(lambda_i - C_i / (sum_k |grad_k C_i|^2 + eps), 0),   C_i = rho_i / rho0 - 1,
-    // with the increment kept in increment_ for the next correction. Returns
-    // the mean compression max(C_i, 0) over all ranks; `residual` is the mean complementarity residual (|C_i|
-    // where lambda_i < 0 after the update, max(C_i, 0) where lambda_i = 0).
+    // with the increment kept in increment_ for the next correction. Returns the mean compression max(C_i, 0)
+    // over all ranks; `residual` is the mean complementarity residual (|C_i| where lambda_i < 0 after the
+    // update, max(C_i, 0) where lambda_i = 0).
     double evaluate(World<D>& w, double& residual) {
         const Kernel<D>& W = w.c.kernel;
         const float m = w.c.mass, rho0 = w.c.rest_density, inv_rho0 = 1.0f / rho0;
