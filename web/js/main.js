@@ -8,7 +8,7 @@ import { colormapNames, colormapGradient, defaultColormap } from './colormaps.js
 import { buildParameterControls } from './controls.js';
 import { Plots } from './plots.js';
 import { parseQuery, formatQuery, valueText } from './url.js';
-import { presets, defaultScene } from './presets.js';
+import { presetFor, presetKind, defaultScene } from './presets.js';
 
 /// Displayable per-particle fields, in the order of rivulet::Field.
 const FIELDS = [
@@ -37,6 +37,7 @@ class App {
     this.backend = 'wasm';      // who steps the scene on screen (from the worker's 'loaded')
     this.adapter = '';
     this.notice = '';
+    this.preset = 'small';      // which presets scenes open with (presetKind, once the worker named the adapter)
     this.pending = new Map();   // request id -> {resolve, reject}
     this.nextId = 1;
     this.generation = 0;        // of the scene on screen
@@ -78,6 +79,14 @@ class App {
       this.request({ cmd: 'init', variant: this.variant, backend: this.backendRequest }, 'module'),
     ]);
     this.scenes = scenes;
+    const adapter = { backend: this.backendRequest, adapter: this.module.adapter, software: this.module.adapterSoftware };
+    try {
+      this.preset = presetKind({ ...adapter, requested: this.query.preset });
+    } catch (e) {
+      this.query.preset = null;
+      this.preset = presetKind(adapter);
+      this.showError(e.message);
+    }
     this.buildGui();
     this.bindPointer();
     window.addEventListener('resize', () => this.renderer.resize());
@@ -332,7 +341,7 @@ class App {
       throw new Error(`unknown scene "${name}"; shipped scenes: ${this.scenes.map((s) => s.name).join(', ')}`);
     }
     const text = await this.sceneText(name);
-    const effective = new Map(Object.entries(presets[name] || {}));
+    const effective = new Map(Object.entries(presetFor(name, this.preset)));
     for (const [k, v] of overrides) effective.set(k, v);
     const list = [...effective].map(([k, v]) => `${k}=${v}`);
     await this.request({ cmd: 'load', name, text, overrides: list }, 'done');
@@ -450,7 +459,8 @@ class App {
     if (this.view.style !== 'particles') view['view.style'] = this.view.style;
     if (!this.view.autoRange) view['view.range'] = `${this.view.lo},${this.view.hi}`;
     if (this.view.points !== 1) view['view.points'] = String(this.view.points);
-    const q = formatQuery({ scene: this.sceneName, overrides: this.overrides, view, build: this.query.build, backend: this.query.backend });
+    const q = formatQuery({ scene: this.sceneName, overrides: this.overrides, view, build: this.query.build, backend: this.query.backend,
+                            preset: this.query.preset });
     history.replaceState(null, '', `${location.pathname}${q}`);
   }
 
@@ -780,6 +790,7 @@ class App {
       backend: this.backend,
       adapter: this.backend === 'webgpu' ? this.adapter : '',
       notice: this.notice,
+      preset: this.preset,
       threads: this.module?.threads ?? 1,
       crossOriginIsolated: self.crossOriginIsolated === true,
       particles: l.particles ?? 0,

@@ -20,5 +20,42 @@ export const presets = {
   dam_break_3d_small: { 'solver.name': dfsph },
 };
 
+/// GPU-sized presets: the page opens a scene with these instead when it steps on the WebGPU backend with a
+/// hardware adapter (presetKind). About 40k fluid particles in 2D and 95k in 3D (the counts: docs/web.md),
+/// with PBF, which the GPU runs and whose step is as long as DFSPH's. pressure_wave_2d stays on WCSPH; scenes
+/// the GPU does not run (drop_zero_g_2d: surface tension) and the small 3D dam break keep the presets above.
+const pbf = 'pbf';
+export const gpuPresets = {
+  dam_break_2d: { particle_spacing: '0.001', 'solver.name': pbf },
+  double_dam_break_2d: { particle_spacing: '0.0017', 'solver.name': pbf },
+  drop_2d: { particle_spacing: '0.0012', 'solver.name': pbf },
+  hydrostatic_2d: { particle_spacing: '0.001', 'solver.name': pbf },
+  obstacle_2d: { particle_spacing: '0.0014', 'solver.name': pbf },
+  pressure_wave_2d: { particle_spacing: '0.0018' },
+  dam_break_3d: { particle_spacing: '0.004', 'solver.name': pbf },
+};
+
+/// The values of the URL's `preset` key: `small` (the presets above), `gpu` (gpuPresets where a scene has them).
+export const presetKinds = ['small', 'gpu'];
+
+/// Which presets the page opens scenes with: `requested` (the URL's `preset`) when given, else 'gpu' when the
+/// WebGPU backend was asked for and the adapter is a hardware one, else 'small' (software adapters such as
+/// SwiftShader run a few steps per second at 10k particles: docs/benchmarks-web.md). Throws on an unknown
+/// `requested`, naming the valid values.
+export function presetKind({ backend, adapter, software, requested }) {
+  if (requested !== null && requested !== undefined) {
+    if (!presetKinds.includes(requested)) {
+      throw new Error(`preset=${requested}: unknown preset; valid values: ${presetKinds.join(', ')}`);
+    }
+    return requested;
+  }
+  return backend === 'webgpu' && adapter && !software ? 'gpu' : 'small';
+}
+
+/// The overrides the page applies to scene `name` for preset kind `kind` ('small' or 'gpu').
+export function presetFor(name, kind) {
+  return (kind === 'gpu' && gpuPresets[name]) || presets[name] || {};
+}
+
 /// The scene the page opens when the URL names none.
 export const defaultScene = 'dam_break_2d';

@@ -24,7 +24,7 @@ const config = { paused: false, field: 0, stepsPerFrame: 0, speed: 1, maxBudgetM
 let singleSteps = 0;
 let shared = null;     // {buffer, header, positions, field, capacity} when frames live in a SharedArrayBuffer
 let gpuModule = null;  // web/js/gpu/backend.js once imported
-let gpuDevice = null;  // {device, adapterName} or {reason}
+let gpuDevice = null;  // {device, adapterName, software} or {reason}
 let gpuSim = null;     // the GpuSimulation stepping the present scene, or null (the core steps)
 let backendNotice = '';
 let gpuPointer = null; // the pointer arguments while the GPU steps
@@ -377,6 +377,7 @@ async function init(msg) {
     solvers: JSON.parse(M.solversJson()),
     layout,
     adapter: gpuDevice && gpuDevice.device ? gpuDevice.adapterName : '',
+    adapterSoftware: Boolean(gpuDevice && gpuDevice.software),
   });
 }
 

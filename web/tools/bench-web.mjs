@@ -109,6 +109,7 @@ async function webgpu(spacing) {
   await page.evaluate(() => window.rivulet.ready);
   const s = await page.evaluate(() => window.rivulet.stats());
   if (s.backend !== 'webgpu') {
+    await page.close();
     throw new Error(`the page ran ${scene} (${solver}, spacing ${spacing}) on ${s.backend}, not WebGPU: ` +
       `${s.notice || 'no notice'}${errors.length ? `; page errors: ${errors.join('; ')}` : ''}`);
   }
@@ -145,14 +146,20 @@ for (const n of (gpu ? [] : sizes)) {
   console.error(`bench: ${JSON.stringify(rows[rows.length - 1])}`);
 }
 const gpuRows = [];
-for (const n of (gpu ? sizes : [])) {
-  const spacing = spacingFor(n);
-  gpuRows.push({ spacing, ...await webgpu(spacing) });
-  console.error(`bench: ${JSON.stringify(gpuRows[gpuRows.length - 1])}`);
+try {
+  for (const n of (gpu ? sizes : [])) {
+    const spacing = spacingFor(n);
+    gpuRows.push({ spacing, ...await webgpu(spacing) });
+    console.error(`bench: ${JSON.stringify(gpuRows[gpuRows.length - 1])}`);
+  }
+} catch (e) {
+  console.error(`bench-web: ${e.message}`);
+  process.exitCode = 1;
 }
 await context.close();
 rmSync(profile, { recursive: true, force: true });
 server.close();
+if (process.exitCode) process.exit();
 
 const f = (x) => (x >= 100 ? x.toFixed(0) : x.toPrecision(3));
 const cpu = cpus()[0]?.model ?? 'unknown CPU';

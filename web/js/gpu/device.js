@@ -1,10 +1,11 @@
 // WebGPU device setup for the compute backend: one adapter and device per worker.
 //
-//     const gpu = await openDevice();          // {device, adapterName} or {reason}
+//     const gpu = await openDevice();          // {device, adapterName, software} or {reason}
 //     if (gpu.device) new GpuSimulation(gpu.device, setup, arrays);
 
 /// Requests an adapter and a device with the storage-buffer count the passes need (8 per stage). Resolves
-/// to {device, adapterName}, or {reason} (one line) when WebGPU is missing or gives no adapter.
+/// to {device, adapterName, software}, or {reason} (one line) when WebGPU is missing or gives no adapter.
+/// `software`: a CPU adapter (the fallback flag, or a name such as SwiftShader's or llvmpipe's).
 export async function openDevice() {
   const gpu = self.navigator && self.navigator.gpu;
   if (!gpu) return { reason: 'this browser has no WebGPU (navigator.gpu)' };
@@ -29,5 +30,7 @@ export async function openDevice() {
   });
   device.addEventListener('uncapturederror', (e) => console.error(`rivulet: WebGPU: ${e.error.message}`));
   device.lost.then((l) => console.warn(`rivulet: WebGPU device lost: ${l.message}`));
-  return { device, adapterName };
+  const software = Boolean(info.isFallbackAdapter ?? adapter.isFallbackAdapter) ||
+    /swiftshader|llvmpipe|lavapipe|software|microsoft basic render/i.test(adapterName);
+  return { device, adapterName, software };
 }
