@@ -16,5 +16,5 @@ mkdir -p build/test-artifacts/web
 echo "test-web: running the web API and browser tests"
 start=$(date +%s)
 node --test --test-concurrency=1 tests/web/url.test.mjs tests/web/api.test.mjs tests/web/e2e.test.mjs \
-  tests/web/webgpu.test.mjs
+  tests/web/webgpu.test.mjs tests/web/presets.test.mjs
 echo "test-web: passed in $(( $(date +%s) - start )) s; screenshots in build/test-artifacts/web/"

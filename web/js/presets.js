@@ -21,7 +21,7 @@ export const presets = {
 };
 
 /// GPU-sized presets: the page opens a scene with these instead when it steps on the WebGPU backend with a
-/// hardware adapter (presetKind). About 40k fluid particles in 2D and 95k in 3D (the counts: docs/web.md),
+/// hardware adapter (presetKind). About 40k fluid particles in 2D and 100k in 3D (the counts: docs/web.md),
 /// with PBF, which the GPU runs and whose step is as long as DFSPH's. pressure_wave_2d stays on WCSPH; scenes
 /// the GPU does not run (drop_zero_g_2d: surface tension) and the small 3D dam break keep the presets above.
 const pbf = 'pbf';
