@@ -1,11 +1,12 @@
 // Benchmark (not a test): simulation steps per second of the 2D dam break in headless Chromium. With
 // `--backend wasm` (the default): at ~10k, 20k and 40k particles, threads and single-threaded WebAssembly
 // builds, against the native CLI (`rivulet bench`, 1 and 2 threads) on the same scenes in the same run. With
-// `--backend webgpu`: the page's WebGPU backend (`index.html?backend=webgpu`, Chromium's WebGPU flags; on a
-// machine without a GPU the SwiftShader software adapter) at ~2.5k and 10k particles, as steps/s and
+// `--backend webgpu`: the page's WebGPU backend (`index.html?backend=webgpu`, Chromium's WebGPU flags with the
+// SwiftShader software adapter unless `--adapter default`) at ~2.5k and 10k particles, as steps/s and
 // particle-steps/s with the adapter's name. Prints a Markdown section.
 //
-//     node web/tools/bench-web.mjs [--backend wasm|webgpu] [--sizes 10000,20000,40000] [--steps 10] [--repeats 5] [--out FILE]
+//     node web/tools/bench-web.mjs [--backend wasm|webgpu] [--adapter swiftshader|default] [--sizes 10000,20000,40000]
+//                                  [--steps 10] [--repeats 5] [--warmup 5] [--out FILE]
 //
 // Needs build/web (make web; RIVULET_WEB_ROOT overrides it) and, for wasm, the native CLI (make build;
 // RIVULET_BIN overrides its path).
