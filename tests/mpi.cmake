@@ -17,6 +17,11 @@ if(RIVULET_MPI)
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mpi/bad_scene.sh "${MPIRUN_EXECUTABLE} --allow-run-as-root --oversubscribe" $<TARGET_FILE:rivulet_cli>
                    ${CMAKE_CURRENT_SOURCE_DIR}/cli/bad_scenes/negative_spacing.json ${CMAKE_CURRENT_BINARY_DIR}/mpi_bad)
   set_tests_properties(mpi.cli.pvtp mpi.cli.bad_scene PROPERTIES TIMEOUT 120 PROCESSORS 2)
+  # probes.csv under mpirun -np 2 against the run in one process, within the round-off of one ulp of gravity.
+  add_test(NAME mpi.cli.probes
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mpi/probes_csv.sh "${MPIRUN_EXECUTABLE} --allow-run-as-root --oversubscribe" $<TARGET_FILE:rivulet_cli>
+                   ${CMAKE_CURRENT_SOURCE_DIR}/mpi/compare_probes.py ${CMAKE_CURRENT_BINARY_DIR}/mpi_probes)
+  set_tests_properties(mpi.cli.probes PROPERTIES TIMEOUT 120 PROCESSORS 2)
   # Validation cases under mpirun -np 2, judged as their GoogleTest cases are (validation_cases.py): the 2D
   # Martin & Moyce surge front and the 3D dam break's no leak, no explosion, no energy gain.
   foreach(case dam_break_2d dam_break_3d)

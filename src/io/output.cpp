@@ -195,6 +195,7 @@ Stats OutputDir::write_state(const Simulation& sim, const std::string& stem, dou
         const bool root = comm_->rank() == 0;
         std::vector<std::vector<char>> parts;
         if (format_ == FrameFormat::csv) parts = comm_->gather(frame_bytes(sim));
+        const std::vector<double> probe_values = sim.probe_values();  // every rank's particles, on every rank
         std::string failure;
         try {
             const FrameData frame = fluid_frame(sim);
@@ -221,6 +222,11 @@ Stats OutputDir::write_state(const Simulation& sim, const std::string& stem, dou
                 }
                 stats_.add(stats, solver_iterations, divergence_iterations);
                 write_file_atomic(path("stats.csv"), stats_.text());
+                if (!sim.def().probes.empty()) {
+                    if (!probes_) probes_ = std::make_unique<ProbeTable>(sim.def().probes);
+                    probes_->add(stats.time, probe_values);
+                    write_file_atomic(path("probes.csv"), probes_->text());
+                }
             }
         } catch (const IoError& e) {
             failure = e.what();

@@ -2,11 +2,18 @@
 // the World's grid is sorted at the start of a step and the particles have moved since, so a grid query
 // between steps could miss a neighbour that crossed a cell face. One pass per probe (O(N)); a height probe
 // first keeps the particles within the support of its line and scans those.
+//
+// Over several ranks each rank reads its owned particles: a pressure probe's two sums are added over the
+// ranks in rank order, and a height probe's line particles (a column one support radius wide) are sent to
+// every rank, in rank order, which all scan the same set. Two collective calls per sample, whatever the
+// number of probes.
 #include "probes.h"
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 
+#include "parallel/communicator.h"
 #include "world.h"
 
 namespace rivulet {
@@ -51,12 +58,13 @@ double probe_pressure(const ProbeFluid<D>& fluid, const Vec<D>& x) {
     return sum > 0.0 ? weighted / sum : 0.0;
 }
 
+namespace {
+
+/// Appends the positions and densities of the particles within the support of the vertical line through
+/// `at` (horizontal distance below H) to x and rho.
 template <int D>
-double probe_height(const ProbeFluid<D>& fluid, const Vec<D>& at, float floor, float ceiling, float step) {
-    // The particles within the support of the line (horizontal distance below H).
+void line_particles(const ProbeFluid<D>& fluid, const Vec<D>& at, std::vector<Vec<D>>& x, std::vector<float>& rho) {
     const float H = fluid.kernel.support_radius();
-    std::vector<Vec<D>> x;
-    std::vector<float> rho;
     for (size_t j = 0; j < fluid.count; ++j) {
         float d2 = 0.0f;
         for (int a = 0; a < D; ++a)
@@ -65,11 +73,11 @@ double probe_height(const ProbeFluid<D>& fluid, const Vec<D>& at, float floor, f
         x.push_back(fluid.x[j]);
         rho.push_back(fluid.rho[j]);
     }
-    ProbeFluid<D> line = fluid;
-    line.x = x.data();
-    line.rho = rho.data();
-    line.p = nullptr;
-    line.count = x.size();
+}
+
+/// probe_height() over the particles of its line only (line.count of them).
+template <int D>
+double line_height(const ProbeFluid<D>& line, const Vec<D>& at, float floor, float ceiling, float step) {
     auto sum_at = [&](double y) {
         Vec<D> point = at;
         point[1] = static_cast<float>(y);
@@ -97,23 +105,121 @@ double probe_height(const ProbeFluid<D>& fluid, const Vec<D>& at, float floor, f
     return wet ? static_cast<double>(ceiling) : static_cast<double>(floor);
 }
 
+/// The point of a probe: [x, y(, z)] for a pressure probe; x (and z) of a height probe's line, y = 0.
+template <int D>
+Vec<D> probe_point(const ProbeDef& probe) {
+    Vec<D> at;
+    if (probe.kind == "height") {
+        at[0] = static_cast<float>(probe.position[0]);
+        if (D == 3) at[D - 1] = static_cast<float>(probe.position[1]);  // [x, z]
+    } else {
+        for (int a = 0; a < D; ++a) at[a] = static_cast<float>(probe.position[a]);
+    }
+    return at;
+}
+
+/// The height probes' scan range and step: the domain's floor to its ceiling, in quarter spacings.
+struct HeightScan {
+    float floor, ceiling, step;
+};
+HeightScan height_scan(const BoxDef& domain, double spacing) {
+    return {static_cast<float>(domain.min[1]), static_cast<float>(domain.max[1]), static_cast<float>(0.25 * spacing)};
+}
+
+/// sample_probes() over the owned particles of every rank of `comm` (see the top of this file); the same
+/// values on every rank.
+template <int D>
+std::vector<double> sample_probes_distributed(Communicator& comm, const ProbeFluid<D>& fluid,
+                                              const std::vector<ProbeDef>& probes, const BoxDef& domain,
+                                              double spacing) {
+    const size_t n = probes.size();
+    // Pressure probes: sum_j p_j V_j W and sum_j V_j W per probe, added over the ranks.
+    std::vector<double> sums(2 * n, 0.0);
+    // Height probes: this rank's line particles, as (x, rho) records, probe after probe with a count first.
+    std::vector<char> lines;
+    auto put = [&](const void* p, size_t bytes) {
+        lines.insert(lines.end(), static_cast<const char*>(p), static_cast<const char*>(p) + bytes);
+    };
+    for (size_t k = 0; k < n; ++k) {
+        const Vec<D> at = probe_point<D>(probes[k]);
+        if (probes[k].kind == "height") {
+            std::vector<Vec<D>> x;
+            std::vector<float> rho;
+            line_particles(fluid, at, x, rho);
+            const uint64_t count = x.size();
+            put(&count, sizeof count);
+            if (count == 0) continue;
+            put(x.data(), x.size() * sizeof(Vec<D>));
+            put(rho.data(), rho.size() * sizeof(float));
+        } else {
+            for_each_weight(fluid, at, [&](size_t j, double vw) {
+                sums[2 * k] += vw * fluid.p[j];
+                sums[2 * k + 1] += vw;
+            });
+        }
+    }
+    global_sums(&comm, sums.data(), sums.size());
+    const std::vector<std::vector<char>> received =
+        comm.exchange(std::vector<std::vector<char>>(static_cast<size_t>(comm.size()), lines));
+
+    const HeightScan scan = height_scan(domain, spacing);
+    std::vector<size_t> offset(received.size(), 0);  // read position in each rank's records
+    std::vector<double> values(n, 0.0);
+    for (size_t k = 0; k < n; ++k) {
+        if (probes[k].kind != "height") {
+            values[k] = sums[2 * k + 1] > 0.0 ? sums[2 * k] / sums[2 * k + 1] : 0.0;
+            continue;
+        }
+        std::vector<Vec<D>> x;
+        std::vector<float> rho;
+        for (size_t r = 0; r < received.size(); ++r) {
+            const char* c = received[r].data() + offset[r];
+            uint64_t count;
+            std::memcpy(&count, c, sizeof count);
+            c += sizeof count;
+            offset[r] += sizeof count + count * (sizeof(Vec<D>) + sizeof(float));
+            if (count == 0) continue;
+            const size_t first = x.size();
+            x.resize(first + count);
+            rho.resize(first + count);
+            std::memcpy(x.data() + first, c, count * sizeof(Vec<D>));
+            std::memcpy(rho.data() + first, c + count * sizeof(Vec<D>), count * sizeof(float));
+        }
+        ProbeFluid<D> line = fluid;
+        line.x = x.data();
+        line.rho = rho.data();
+        line.p = nullptr;
+        line.count = x.size();
+        values[k] = line_height(line, probe_point<D>(probes[k]), scan.floor, scan.ceiling, scan.step);
+    }
+    return values;
+}
+
+}  // namespace
+
+template <int D>
+double probe_height(const ProbeFluid<D>& fluid, const Vec<D>& at, float floor, float ceiling, float step) {
+    std::vector<Vec<D>> x;
+    std::vector<float> rho;
+    line_particles(fluid, at, x, rho);
+    ProbeFluid<D> line = fluid;
+    line.x = x.data();
+    line.rho = rho.data();
+    line.p = nullptr;
+    line.count = x.size();
+    return line_height(line, at, floor, ceiling, step);
+}
+
 template <int D>
 std::vector<double> sample_probes(const ProbeFluid<D>& fluid, const std::vector<ProbeDef>& probes,
                                   const BoxDef& domain, double spacing) {
+    const HeightScan scan = height_scan(domain, spacing);
     std::vector<double> values;
     values.reserve(probes.size());
     for (const ProbeDef& probe : probes) {
-        Vec<D> at;
-        if (probe.kind == "height") {
-            at[0] = static_cast<float>(probe.position[0]);
-            if (D == 3) at[D - 1] = static_cast<float>(probe.position[1]);  // [x, z]
-            const float step = static_cast<float>(0.25 * spacing);
-            values.push_back(probe_height(fluid, at, static_cast<float>(domain.min[1]),
-                                          static_cast<float>(domain.max[1]), step));
-        } else {
-            for (int a = 0; a < D; ++a) at[a] = static_cast<float>(probe.position[a]);
-            values.push_back(probe_pressure(fluid, at));
-        }
+        const Vec<D> at = probe_point<D>(probe);
+        values.push_back(probe.kind == "height" ? probe_height(fluid, at, scan.floor, scan.ceiling, scan.step)
+                                                : probe_pressure(fluid, at));
     }
     return values;
 }
@@ -124,9 +230,12 @@ std::vector<double> sample_probes(const World<D>& world) {
     fluid.x = world.fluid.x.data();
     fluid.rho = world.fluid.rho.data();
     fluid.p = world.fluid.p.data();
-    fluid.count = world.fluid.size();
+    fluid.count = world.owned_count();  // the ghosts are other ranks' particles
     fluid.mass = world.c.mass;
     fluid.kernel = world.c.kernel;
+    if (world.comm && world.comm->size() > 1)
+        return sample_probes_distributed(*world.comm, fluid, world.def.probes, world.def.domain,
+                                         world.def.particle_spacing);
     return sample_probes(fluid, world.def.probes, world.def.domain, world.def.particle_spacing);
 }
 

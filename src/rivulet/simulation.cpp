@@ -81,7 +81,6 @@ void check_distributed(const SimulationDef& def, const Communicator* comm) {
                          " (continuity density) is not yet distributed: use 0, summation density" + ranks);
     if (def.fluid.surface_tension > 0.0)
         throw SetupError("fluid.surface_tension is not yet distributed: use 0" + ranks);
-    if (!def.probes.empty()) throw SetupError("probes are not yet distributed: remove the scene's probes" + ranks);
 }
 
 template <int D>

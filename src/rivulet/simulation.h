@@ -193,7 +193,8 @@ public:
     void load_state(const std::vector<StateBlock>& blocks);
 
     /// The present value of each probe of def().probes, in order: Pa for a pressure probe, m (the free
-    /// surface's y) for a height probe (src/rivulet/probes.h; O(N) per probe).
+    /// surface's y) for a height probe (src/rivulet/probes.h; O(N) per probe). Over several ranks: of every
+    /// rank's particles, the same values on every rank.
     std::vector<double> probe_values() const;
 
 private:

@@ -1,9 +1,10 @@
 // Distributed runs against the run in one process: the halo gives every particle its whole neighbour set,
-// migration loses and duplicates no particle, and WCSPH, DFSPH, PCISPH, IISPH and PBF follow the single-process
-// run to round-off.
+// migration loses and duplicates no particle, and WCSPH, DFSPH, PCISPH, IISPH and PBF, and the probes, follow
+// the single-process run to round-off.
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cfloat>
 #include <cmath>
 #include <cstring>
 #include <map>
@@ -12,6 +13,7 @@
 
 #include "mpi/mpi_communicator.h"
 #include "parallel/halo.h"
+#include "probes.h"
 #include "scene/scene.h"
 #include "simulation.h"
 #include "solvers/pressure_solver.h"
@@ -319,6 +321,132 @@ TEST(Distributed, Pbf2DDamBreakFollowsTheSingleProcessRunFor50Steps) {
 // At 15 mm (1,539 particles): the comparison of 10 mm (32 s on 2 ranks) in 2 s.
 TEST(Distributed, Pbf3DDamBreakFollowsTheSingleProcessRunFor40Steps) {
     expect_solver_follows_single_process("pbf", "dam_break_3d", 0.015, 40, "0.0001");
+}
+
+// Every rank's owned positions, densities and pressures, concatenated in rank order, on every rank.
+template <int D>
+struct GatheredFluid {
+    std::vector<Vec<D>> x;
+    std::vector<float> rho, p;
+
+    GatheredFluid(Communicator& comm, const World<D>& w) {
+        const size_t record = sizeof(Vec<D>) + 8;
+        std::vector<char> mine(w.owned_count() * record);
+        for (size_t i = 0; i < w.owned_count(); ++i) {
+            std::memcpy(&mine[i * record], &w.fluid.x[i], sizeof(Vec<D>));
+            std::memcpy(&mine[i * record + sizeof(Vec<D>)], &w.fluid.rho[i], 4);
+            std::memcpy(&mine[i * record + sizeof(Vec<D>) + 4], &w.fluid.p[i], 4);
+        }
+        std::vector<char> all;
+        for (const std::vector<char>& part : comm.gather(mine)) all.insert(all.end(), part.begin(), part.end());
+        comm.broadcast(all, 0);
+        const size_t n = all.size() / record;
+        x.resize(n);
+        rho.resize(n);
+        p.resize(n);
+        for (size_t i = 0; i < n; ++i) {
+            std::memcpy(&x[i], &all[i * record], sizeof(Vec<D>));
+            std::memcpy(&rho[i], &all[i * record + sizeof(Vec<D>)], 4);
+            std::memcpy(&p[i], &all[i * record + sizeof(Vec<D>) + 4], 4);
+        }
+    }
+    ProbeFluid<D> view(const World<D>& w, const std::vector<float>& pressure) const {
+        ProbeFluid<D> f;
+        f.x = x.data();
+        f.rho = rho.data();
+        f.p = pressure.data();
+        f.count = x.size();
+        f.mass = w.c.mass;
+        f.kernel = w.c.kernel;
+        return f;
+    }
+};
+
+// Pressure probes and height gauges of the 2D dam break (DFSPH, 4 mm) over its first 50 steps, every 10
+// steps: pressure probes on the left wall at the floor and at half the column's height (where two ranks'
+// subdomains meet), one inside the column, one in the empty tank, and gauges through the column and
+// through its collapsing edge.
+TEST(Distributed, ProbesReadEveryRanksParticlesAndFollowTheSingleProcessRun) {
+    MpiCommunicator comm;
+    SerialJobSystem jobs;
+    SimulationDef def = load_scene(find_scene("dam_break_2d"),
+                                   {"solver.name=dfsph", "particle_spacing=0.004", "solver.max_density_error=0.001"});
+    const double points[][2] = {{0.0, 0.01}, {0.0, 0.146}, {0.07, 0.1}, {0.4, 0.2}};
+    for (size_t k = 0; k < 4; ++k)
+        def.probes.push_back({"P" + std::to_string(k), "pressure", {points[k][0], points[k][1], 0.0}});
+    def.probes.push_back({"H0", "height", {0.07, 0.0, 0.0}});
+    def.probes.push_back({"H1", "height", {0.14, 0.0, 0.0}});
+    const size_t n = def.probes.size(), pressure_probes = 4;
+    SimulationDef stronger = def, weaker = def;  // the scale of round-off, as in the solver tests above
+    stronger.gravity[1] = std::nextafter(static_cast<float>(def.gravity[1]), -1e9f);
+    weaker.gravity[1] = std::nextafter(static_cast<float>(def.gravity[1]), 1e9f);
+    World<2> w(def, jobs, &comm);
+    std::unique_ptr<PressureSolver<2>> solver = find_solver("dfsph")->make2(w);
+    Simulation single(def, &jobs), ulp(stronger, &jobs), ulp_weaker(weaker, &jobs);
+    std::vector<double> diff(n, 0.0), yardstick(n, 0.0), reading(n, 0.0);
+    for (int s = 0; s <= 50; ++s) {
+        if (s % 10 == 0) {
+            const std::vector<double> a = sample_probes(w), b = single.probe_values(), c = ulp.probe_values(),
+                                      d = ulp_weaker.probe_values();
+            ASSERT_EQ(a.size(), n);
+            // Every rank returns the same bits (one set of sums, one set of line particles).
+            std::vector<char> mine(reinterpret_cast<const char*>(a.data()), reinterpret_cast<const char*>(a.data() + n));
+            for (const std::vector<char>& other : comm.gather(mine)) EXPECT_EQ(other, mine) << "step " << s;
+            // The one-process reading of the same state: all ranks' particles in rank order. The gauges scan
+            // the same line particles in the same order: the same bits. A pressure probe's two sums add the
+            // same terms, grouped by rank: each sum of n terms differs by at most (n - 1) DBL_EPSILON of the
+            // sum of their magnitudes, and the quotient by twice that of the Shepard mean of |p|; fewer than 64
+            // particles lie within a 2D support at two spacings.
+            const GatheredFluid<2> all(comm, w);
+            std::vector<float> magnitude(all.p.size());
+            for (size_t j = 0; j < all.p.size(); ++j) magnitude[j] = std::abs(all.p[j]);
+            const std::vector<double> e = sample_probes(all.view(w, all.p), def.probes, def.domain, def.particle_spacing);
+            for (size_t k = 0; k < n; ++k) {
+                if (k < pressure_probes) {
+                    Vec<2> at{{static_cast<float>(points[k][0]), static_cast<float>(points[k][1])}};
+                    const double bound = 128.0 * DBL_EPSILON * probe_pressure(all.view(w, magnitude), at);
+                    EXPECT_LE(std::abs(a[k] - e[k]), bound) << def.probes[k].name << " at step " << s;
+                } else {
+                    EXPECT_EQ(a[k], e[k]) << def.probes[k].name << " at step " << s;
+                }
+                diff[k] = std::max(diff[k], std::abs(a[k] - b[k]));
+                yardstick[k] = std::max({yardstick[k], std::abs(c[k] - b[k]), std::abs(d[k] - b[k])});
+                reading[k] = std::max(reading[k], std::abs(b[k]));
+            }
+        }
+        if (s == 50) break;
+        ASSERT_TRUE(solver->step(w, 1e9).ok);
+        ASSERT_TRUE(single.step().ok);
+        ASSERT_TRUE(ulp.step().ok);
+        ASSERT_TRUE(ulp_weaker.step().ok);
+    }
+    // Against the run in one process: the ranks' states differ from it by the solver's round-off
+    // (Distributed.Dfsph2D...), and a probe by what that does to the fluid around it. Its scale is the effect
+    // of one ulp of gravity, largest over the pressure probes (Pa) and over the gauges (m), one yardstick per
+    // field as the state tests take; the run may differ by ten times it. Half a wall probe's kernel sum lost
+    // at a cut shifts its reading by rho0 g H / 2 = 40 Pa, far above it.
+    double pressure_yardstick = 0.0, height_yardstick = 0.0;
+    for (size_t k = 0; k < n; ++k) (k < pressure_probes ? pressure_yardstick : height_yardstick) =
+        std::max(k < pressure_probes ? pressure_yardstick : height_yardstick, yardstick[k]);
+    EXPECT_GT(pressure_yardstick, 0.0);
+    EXPECT_GT(height_yardstick, 0.0);
+    for (size_t k = 0; k < n; ++k) {
+        if (k == 3) {  // no fluid within the support: 0 throughout
+            EXPECT_EQ(reading[k], 0.0);
+            EXPECT_EQ(diff[k], 0.0);
+            continue;
+        }
+        EXPECT_GT(reading[k], 0.0) << def.probes[k].name;
+        EXPECT_LE(diff[k], 10.0 * (k < pressure_probes ? pressure_yardstick : height_yardstick))
+            << def.probes[k].name << " (Pa or m)";
+    }
+    if (comm.rank() == 0) {
+        std::printf("%d ranks, probes of dam_break_2d over 50 steps, largest difference (one ulp of g), largest reading:",
+                    comm.size());
+        for (size_t k = 0; k < n; ++k)
+            std::printf(" %s %.3g (%.3g) %.4g;", def.probes[k].name.c_str(), diff[k], yardstick[k], reading[k]);
+        std::printf("\n");
+    }
 }
 
 TEST(Distributed, ABlowUpStopsEveryRankWithTheSameMessage) {
