@@ -1,5 +1,6 @@
 #include "simulation.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <limits>
@@ -46,6 +47,10 @@ public:
     virtual void carried_state(CarriedState& s) = 0;
     /// After the carried state was overwritten.
     virtual void carried_state_loaded() = 0;
+    /// Before a whole run's state is loaded on one rank of several (World::hold_all_particles).
+    virtual void hold_all_particles(size_t count) = 0;
+    /// After it was: the particles are partitioned anew over the ranks, with their ghosts.
+    virtual void all_particles_loaded() = 0;
 
     StepResult failure;  ///< Set once a step has failed; later steps return it.
 };
@@ -148,6 +153,11 @@ public:
         solver_->carried_state(s);
     }
     void carried_state_loaded() override { world_.carried_state_loaded(); }
+    void hold_all_particles(size_t count) override { world_.hold_all_particles(count); }
+    void all_particles_loaded() override {
+        world_.carried_state_loaded();
+        world_.sort_particles();
+    }
 
 private:
     World<D> world_;
@@ -237,42 +247,127 @@ Stats Simulation::stats() const { return impl_->stats(); }
 SolverReport Simulation::solver_report() const { return impl_->report(); }
 std::vector<double> Simulation::probe_values() const { return impl_->probe_values(); }
 
+namespace {
+
+/// Throws SetupError naming the first of `fields` that `blocks` lack or hold at another size (per-particle
+/// arrays at `count` particles when count > 0), or the first block that no field is.
+void check_blocks(const std::vector<CarriedField>& fields, const std::vector<StateBlock>& blocks, size_t count,
+                  const std::string& solver) {
+    for (const CarriedField& f : fields) {
+        const StateBlock* source = nullptr;
+        for (const StateBlock& b : blocks)
+            if (b.name == f.name) source = &b;
+        if (!source) throw SetupError("the saved state has no \"" + f.name + "\" (solver " + solver + ")");
+        const size_t expected = f.element > 0 && count > 0 ? f.element * count : f.bytes;
+        if (source->bytes.size() != expected)
+            throw SetupError("the saved state's \"" + f.name + "\" has " + std::to_string(source->bytes.size()) +
+                             " bytes, expected " + std::to_string(expected));
+    }
+    for (const StateBlock& b : blocks) {
+        bool known = false;
+        for (const CarriedField& f : fields) known = known || f.name == b.name;
+        if (!known) throw SetupError("the saved state has \"" + b.name + "\", which solver " + solver + " does not carry");
+    }
+}
+
+/// The block named `name` (check_blocks found it).
+const StateBlock& block(const std::vector<StateBlock>& blocks, const std::string& name) {
+    for (const StateBlock& b : blocks)
+        if (b.name == name) return b;
+    throw SetupError("the saved state has no \"" + name + "\"");
+}
+
+}  // namespace
+
 std::vector<StateBlock> Simulation::save_state() const {
-    if (impl_->comm()) throw SetupError("checkpoints are not yet distributed (a run over several ranks)");
     // Listing the fields takes their addresses without changing them; the bytes are only read here.
     CarriedState carried;
     const_cast<SimulationImpl&>(*impl_).carried_state(carried);
     std::vector<StateBlock> blocks;
     blocks.reserve(carried.fields().size());
+    Communicator* comm = impl_->comm();
+    if (!comm) {
+        for (const CarriedField& f : carried.fields()) {
+            const unsigned char* b = static_cast<const unsigned char*>(f.data);
+            blocks.push_back({f.name, std::vector<unsigned char>(b, b + f.bytes)});
+        }
+        return blocks;
+    }
+    // Over several ranks: each rank's owned entries of every per-particle array go to rank 0, which joins
+    // them in rank order and then orders them by particle id, the order whatever the partition; the
+    // scalars (the same on every rank: they follow from global reductions) are rank 0's.
+    const size_t owned = impl_->fluid_count();
+    size_t record = 0;  // bytes per particle over all arrays
+    std::vector<char> mine;
     for (const CarriedField& f : carried.fields()) {
-        const unsigned char* b = static_cast<const unsigned char*>(f.data);
-        blocks.push_back({f.name, std::vector<unsigned char>(b, b + f.bytes)});
+        if (f.element == 0) continue;
+        record += f.element;
+        const char* b = static_cast<const char*>(f.data);
+        mine.insert(mine.end(), b, b + owned * f.element);
+    }
+    const std::vector<std::vector<char>> parts = comm->gather(mine);
+    if (comm->rank() != 0) return {};
+    size_t total = 0;
+    for (const std::vector<char>& part : parts) total += part.size() / record;
+    for (const CarriedField& f : carried.fields()) {
+        if (f.element == 0) {
+            const unsigned char* b = static_cast<const unsigned char*>(f.data);
+            blocks.push_back({f.name, std::vector<unsigned char>(b, b + f.bytes)});
+            continue;
+        }
+        blocks.push_back({f.name, {}});
+        blocks.back().bytes.reserve(total * f.element);
+    }
+    for (const std::vector<char>& part : parts) {
+        const size_t n = part.size() / record;
+        size_t at = 0, k = 0;  // offset of the array in this part, its block
+        for (const CarriedField& f : carried.fields()) {
+            if (f.element > 0) {
+                const unsigned char* b = reinterpret_cast<const unsigned char*>(part.data()) + at;
+                blocks[k].bytes.insert(blocks[k].bytes.end(), b, b + n * f.element);
+                at += n * f.element;
+            }
+            ++k;
+        }
+    }
+    const StateBlock& ids = block(blocks, "fluid.id");
+    std::vector<uint32_t> id(total);
+    std::memcpy(id.data(), ids.bytes.data(), total * sizeof(uint32_t));
+    std::vector<size_t> order(total);
+    for (size_t i = 0; i < total; ++i) order[i] = i;
+    std::sort(order.begin(), order.end(), [&](size_t a, size_t b) { return id[a] < id[b]; });
+    size_t k = 0;
+    for (const CarriedField& f : carried.fields()) {
+        StateBlock& out = blocks[k++];
+        if (f.element == 0) continue;
+        std::vector<unsigned char> sorted(out.bytes.size());
+        for (size_t i = 0; i < total; ++i)
+            std::memcpy(&sorted[i * f.element], &out.bytes[order[i] * f.element], f.element);
+        out.bytes = std::move(sorted);
     }
     return blocks;
 }
 
 void Simulation::load_state(const std::vector<StateBlock>& blocks) {
-    if (impl_->comm()) throw SetupError("checkpoints are not yet distributed (a run over several ranks)");
     CarriedState carried;
     impl_->carried_state(carried);
-    const std::vector<CarriedField>& fields = carried.fields();
+    Communicator* comm = impl_->comm();
     // Check every block before changing anything.
-    std::vector<const StateBlock*> source(fields.size(), nullptr);
-    for (size_t k = 0; k < fields.size(); ++k) {
-        for (const StateBlock& b : blocks)
-            if (b.name == fields[k].name) source[k] = &b;
-        if (!source[k]) throw SetupError("the saved state has no \"" + fields[k].name + "\" (solver " + def().solver.name + ")");
-        if (source[k]->bytes.size() != fields[k].bytes)
-            throw SetupError("the saved state's \"" + fields[k].name + "\" has " + std::to_string(source[k]->bytes.size()) +
-                             " bytes, expected " + std::to_string(fields[k].bytes));
+    if (!comm) {
+        check_blocks(carried.fields(), blocks, 0, def().solver.name);
+        for (const CarriedField& f : carried.fields()) std::memcpy(f.data, block(blocks, f.name).bytes.data(), f.bytes);
+        impl_->carried_state_loaded();
+        return;
     }
-    for (const StateBlock& b : blocks) {
-        bool known = false;
-        for (const CarriedField& f : fields) known = known || f.name == b.name;
-        if (!known) throw SetupError("the saved state has \"" + b.name + "\", which solver " + def().solver.name + " does not carry");
-    }
-    for (size_t k = 0; k < fields.size(); ++k) std::memcpy(fields[k].data, source[k]->bytes.data(), fields[k].bytes);
-    impl_->carried_state_loaded();
+    // Over several ranks every rank is given the whole run's state (any number of ranks may have saved it):
+    // it holds all particles, as after building the scene, and the next sort partitions them.
+    const size_t total = impl_->total_fluid_count();
+    check_blocks(carried.fields(), blocks, total, def().solver.name);
+    impl_->hold_all_particles(total);
+    CarriedState resized;
+    impl_->carried_state(resized);
+    for (const CarriedField& f : resized.fields()) std::memcpy(f.data, block(blocks, f.name).bytes.data(), f.bytes);
+    impl_->all_particles_loaded();
 }
 
 UserForce make_pointer_force(const PointerForce& force) {

@@ -185,11 +185,14 @@ public:
     /// dt, every per-particle array in the present particle order (positions, velocities, densities,
     /// pressures, ids and the solver's warm starts) and the solver's report and scalars (warm-start scales,
     /// step-length limits). A simulation built from the same definition and given them by load_state()
-    /// continues bit for bit as this one would.
+    /// continues bit for bit as this one would. Over several ranks: collective; rank 0 gets the whole run's
+    /// state, the per-particle arrays in particle id order (the blocks of one process at that count), and
+    /// the other ranks an empty list.
     std::vector<StateBlock> save_state() const;
     /// Restores the blocks of save_state() into a simulation built from the same definition. Throws
     /// SetupError naming the first block that is missing, not expected or of another size; nothing is
-    /// changed then.
+    /// changed then. Over several ranks: collective, every rank given the whole run's blocks (saved by any
+    /// number of ranks); the particles are partitioned anew, so the run continues to round-off.
     void load_state(const std::vector<StateBlock>& blocks);
 
     /// The present value of each probe of def().probes, in order: Pa for a pressure probe, m (the free

@@ -160,6 +160,13 @@ void World<D>::carried_state(CarriedState& s) {
     for (size_t k = 0; k < extra_.size(); ++k) s.array(extra_names_[k], extra_[k]);
 }
 
+template <int D>
+void World<D>::hold_all_particles(size_t count) {
+    for_each_particle_array([&](auto& a) { a.resize(count); });
+    ghost_count_ = 0;
+    if (halo_) halo_->restart();
+}
+
 template class World<2>;
 template class World<3>;
 

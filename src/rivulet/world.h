@@ -135,6 +135,9 @@ public:
     /// (copies of other ranks' particles within one support radius of this rank's subdomain) follow them;
     /// in one process there are none. Integration, checks and statistics cover the owned particles.
     size_t owned_count() const { return fluid.size() - ghost_count_; }
+    /// Before a whole run's state is loaded on one rank of several: every per-particle array gets `count`
+    /// entries, none of them ghosts, and the next sort_particles() partitions them anew.
+    void hold_all_particles(size_t count);
     /// Marks the last n fluid particles as ghosts (the halo, after appending them).
     void set_ghost_count(size_t n) { ghost_count_ = n; }
     /// Calls f(array) for every per-particle std::vector carried from step to step (fluid x, v, a, rho,

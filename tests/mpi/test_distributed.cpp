@@ -449,6 +449,98 @@ TEST(Distributed, ProbesReadEveryRanksParticlesAndFollowTheSingleProcessRun) {
     }
 }
 
+// Rank 0's blocks of save_state() on every rank.
+std::vector<StateBlock> blocks_on_every_rank(Communicator& comm, const std::vector<StateBlock>& blocks) {
+    std::vector<char> bytes;
+    for (const StateBlock& b : blocks) {
+        const uint64_t sizes[2] = {b.name.size(), b.bytes.size()};
+        bytes.insert(bytes.end(), reinterpret_cast<const char*>(sizes), reinterpret_cast<const char*>(sizes + 2));
+        bytes.insert(bytes.end(), b.name.begin(), b.name.end());
+        bytes.insert(bytes.end(), b.bytes.begin(), b.bytes.end());
+    }
+    comm.broadcast(bytes, 0);
+    std::vector<StateBlock> out;
+    for (size_t at = 0; at < bytes.size();) {
+        uint64_t sizes[2];
+        std::memcpy(sizes, &bytes[at], sizeof sizes);
+        at += sizeof sizes;
+        StateBlock b;
+        b.name.assign(&bytes[at], sizes[0]);
+        at += sizes[0];
+        b.bytes.assign(bytes.begin() + static_cast<std::ptrdiff_t>(at), bytes.begin() + static_cast<std::ptrdiff_t>(at + sizes[1]));
+        at += sizes[1];
+        out.push_back(std::move(b));
+    }
+    return out;
+}
+
+// The 2D dam break (DFSPH, 4 mm) on all ranks, its state saved after 20 steps and loaded into a new run on
+// all ranks and into one in one process, each continued for 30 steps, against the run never interrupted.
+TEST(Distributed, SavedStateContinuesOnAnyNumberOfRanks) {
+    MpiCommunicator comm;
+    SerialJobSystem jobs;
+    const SimulationDef def = load_scene(find_scene("dam_break_2d"), {"solver.name=dfsph", "particle_spacing=0.004",
+                                                                      "solver.max_density_error=0.001"});
+    SimulationDef stronger = def, weaker = def;  // the scale of round-off, as in the solver tests above
+    stronger.gravity[1] = std::nextafter(static_cast<float>(def.gravity[1]), -1e9f);
+    weaker.gravity[1] = std::nextafter(static_cast<float>(def.gravity[1]), 1e9f);
+    Simulation uninterrupted(def, &jobs, &comm), saved(def, &jobs, &comm), on_ranks(def, &jobs, &comm),
+        in_one(def, &jobs), single(def, &jobs), ulp(stronger, &jobs), ulp_weaker(weaker, &jobs);
+    for (int s = 0; s < 20; ++s) ASSERT_TRUE(saved.step().ok);
+    const std::vector<StateBlock> blocks = saved.save_state();
+    EXPECT_EQ(blocks.empty(), comm.rank() != 0);  // the whole state on rank 0 only
+    const std::vector<StateBlock> all = blocks_on_every_rank(comm, blocks);
+    on_ranks.load_state(all);
+    in_one.load_state(all);
+    ASSERT_EQ(on_ranks.total_fluid_count(), in_one.fluid_count());
+    ASSERT_EQ(on_ranks.time(), saved.time());
+    ASSERT_EQ(in_one.step_count(), 20u);
+    // Saved over several ranks, the arrays are in id order whatever the partition.
+    const std::vector<uint32_t> ids(in_one.ids(), in_one.ids() + in_one.fluid_count());
+    if (comm.size() > 1)
+        for (size_t i = 0; i < ids.size(); ++i) ASSERT_EQ(ids[i], i);
+    for (int s = 0; s < 50; ++s) {
+        ASSERT_TRUE(uninterrupted.step().ok);
+        ASSERT_TRUE(single.step().ok);
+        ASSERT_TRUE(ulp.step().ok);
+        ASSERT_TRUE(ulp_weaker.step().ok);
+        if (s < 20) continue;
+        ASSERT_TRUE(on_ranks.step().ok);
+        ASSERT_TRUE(in_one.step().ok);
+        // Every step takes the iterations of the uninterrupted run.
+        ASSERT_EQ(on_ranks.solver_report().iterations, uninterrupted.solver_report().iterations) << "step " << s;
+        ASSERT_EQ(in_one.solver_report().iterations, uninterrupted.solver_report().iterations) << "step " << s;
+    }
+    std::vector<char> resumed;
+    for (const std::vector<char>& part : comm.gather(states(on_ranks))) resumed.insert(resumed.end(), part.begin(), part.end());
+    const std::vector<StateBlock> end = uninterrupted.save_state();
+    if (comm.rank() != 0) return;
+    Simulation reference(def, &jobs);  // the uninterrupted run's final state, in one process
+    reference.load_state(end);
+    // The resumed runs are partitioned anew (on all ranks) or not at all (in one process), so they add the
+    // same pairs in another order than the uninterrupted run from step 20 on; the scale of that is the one
+    // ulp of gravity in one process, and they may differ by ten times it, as in the solver tests above.
+    const Differences u = compare_states(states(ulp), single), w = compare_states(states(ulp_weaker), single);
+    const Differences on = compare_states(resumed, reference), one = compare_states(states(in_one), reference);
+    const double dx = std::max(u.dx, w.dx), dv = std::max(u.dv, w.dv), drho = std::max(u.drho, w.drho);
+    EXPECT_GT(dv, 0.0);
+    for (const Differences* d : {&on, &one}) {
+        EXPECT_LT(d->dx, 10.0 * dx) << "largest position difference (m)";
+        EXPECT_LT(d->dv, 10.0 * dv) << "largest velocity difference (m/s)";
+        EXPECT_LT(d->drho, 10.0 * drho) << "largest density difference (kg/m^3)";
+    }
+    // In one process a run resumed in one process is the uninterrupted run, bit for bit.
+    if (comm.size() == 1) {
+        EXPECT_EQ(one.dx, 0.0);
+        EXPECT_EQ(one.dv, 0.0);
+        EXPECT_EQ(one.drho, 0.0);
+    }
+    std::printf("%d ranks, dam_break_2d dfsph saved at step 20, 50 steps: resumed on %d ranks |dx| %.3g m, |dv| %.3g m/s, "
+                "|drho| %.3g kg/m^3; in one process %.3g m, %.3g m/s, %.3g kg/m^3; one ulp of g: %.3g m, "
+                "%.3g m/s, %.3g kg/m^3\n", comm.size(), comm.size(), on.dx, on.dv, on.drho, one.dx, one.dv, one.drho,
+                dx, dv, drho);
+}
+
 TEST(Distributed, ABlowUpStopsEveryRankWithTheSameMessage) {
     // The dam break's largest compression lies on one rank (at the bottom, where the column presses);
     // a blow-up threshold below it stops the run there, and every rank must stop at the same step with

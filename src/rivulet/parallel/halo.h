@@ -64,6 +64,9 @@ public:
     /// Overwrites the entries of a per-boundary-particle array of `stride`-byte values for the wall particles
     /// within reach of this subdomain that another rank's subdomain holds with that rank's values; collective.
     void exchange_boundary_values(void* values, size_t stride);
+    /// Makes the next before_sort() partition anew, as the first one does: every rank then holds all
+    /// particles (a state loaded whole, Simulation::load_state).
+    void restart() { partitioned_ = false; }
     /// The partition in force.
     const RcbPartition<D>& partition() const { return rcb_; }
     /// Counters since the start.
