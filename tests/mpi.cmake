@@ -22,6 +22,11 @@ if(RIVULET_MPI)
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mpi/probes_csv.sh "${MPIRUN_EXECUTABLE} --allow-run-as-root --oversubscribe" $<TARGET_FILE:rivulet_cli>
                    ${CMAKE_CURRENT_SOURCE_DIR}/mpi/compare_probes.py ${CMAKE_CURRENT_BINARY_DIR}/mpi_probes)
   set_tests_properties(mpi.cli.probes PROPERTIES TIMEOUT 120 PROCESSORS 2)
+  # A checkpoint of a run on two ranks resumed on two ranks and in one process.
+  add_test(NAME mpi.cli.checkpoint
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mpi/checkpoint_resume.sh "${MPIRUN_EXECUTABLE} --allow-run-as-root --oversubscribe" $<TARGET_FILE:rivulet_cli>
+                   ${CMAKE_CURRENT_SOURCE_DIR}/mpi/compare_frames.py ${CMAKE_CURRENT_BINARY_DIR}/mpi_checkpoint)
+  set_tests_properties(mpi.cli.checkpoint PROPERTIES TIMEOUT 120 PROCESSORS 2)
   # Validation cases under mpirun -np 2, judged as their GoogleTest cases are (validation_cases.py): the 2D
   # Martin & Moyce surge front and the 3D dam break's no leak, no explosion, no energy gain.
   foreach(case dam_break_2d dam_break_3d)

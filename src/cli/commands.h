@@ -49,7 +49,7 @@ struct BenchArgs {
 /// `rivulet run`; with `comm` of several ranks, this rank's part of a distributed run (every rank calls it).
 int run_command(const RunArgs& args, Communicator* comm = nullptr);
 /// `rivulet resume`.
-int resume_command(const ResumeArgs& args);
+int resume_command(const ResumeArgs& args, Communicator* comm = nullptr);
 /// `rivulet bench`.
 int bench_command(const BenchArgs& args);
 /// `rivulet scenes`.

@@ -99,12 +99,12 @@ int main(int argc, char** argv) {
     }
     try {
         if (app.got_subcommand("run")) return run_command(run, comm);
-        if (distributed && !app.got_subcommand("scenes") && !app.got_subcommand("params")) {
-            std::fprintf(stderr, "rivulet: %s is not yet distributed: under mpirun -np N > 1 only `rivulet run` is\n",
-                         app.got_subcommand("resume") ? "resume" : "bench");
+        if (app.got_subcommand("resume")) return resume_command(resume, comm);
+        if (distributed && app.got_subcommand("bench")) {
+            std::fprintf(stderr, "rivulet: bench is not yet distributed: under mpirun -np N > 1 only `rivulet run` "
+                         "and `rivulet resume` are\n");
             return kExitBadInput;
         }
-        if (app.got_subcommand("resume")) return resume_command(resume);
         if (app.got_subcommand("bench")) return bench_command(bench);
         if (app.got_subcommand("scenes")) return scenes_command();
         if (app.got_subcommand("params")) return params_command(params_json);

@@ -114,7 +114,8 @@ struct RunSetup {
     bool quiet = false;      ///< No progress bar.
 };
 
-/// The checkpoint of the run's present state (just after a frame).
+/// The checkpoint of the run's present state (just after a frame). Over several ranks: collective, whole on
+/// rank 0 (Simulation::save_state).
 Checkpoint make_checkpoint(const Simulation& sim, const OutputDir& out, const RunSetup& run, const Schedule& schedule) {
     Checkpoint c;
     c.scene_json = scene_to_json(run.def);
@@ -126,7 +127,7 @@ Checkpoint make_checkpoint(const Simulation& sim, const OutputDir& out, const Ru
     c.time = sim.time();
     c.output = out.progress();
     c.dimension = sim.dimension();
-    c.fluid_count = sim.fluid_count();
+    c.fluid_count = sim.total_fluid_count();
     c.boundary_count = sim.boundary_count();
     c.state = sim.save_state();
     return c;
@@ -178,7 +179,19 @@ int simulate(Simulation& sim, OutputDir& out, const RunSetup& run, Schedule sche
                 // The next multiple of `every` after this frame.
                 const double passed = std::floor((target - def.start_time) / every + 1e-9);
                 schedule.next_checkpoint = def.start_time + (passed + 1.0) * every;
-                write_checkpoint(run.dir, make_checkpoint(sim, out, run, schedule));
+                const Checkpoint checkpoint = make_checkpoint(sim, out, run, schedule);
+                if (!comm) {
+                    write_checkpoint(run.dir, checkpoint);
+                } else {  // rank 0 writes it; a failure there stops every rank
+                    std::string failure;
+                    try {
+                        if (comm->rank() == 0) write_checkpoint(run.dir, checkpoint);
+                    } catch (const IoError& e) {
+                        failure = e.what();
+                    }
+                    const std::string first = first_message(*comm, failure);
+                    if (!first.empty()) throw IoError(first);
+                }
             }
             if (target >= def.end_time - tolerance) break;
         }
@@ -214,10 +227,6 @@ int run_command(const RunArgs& args, Communicator* comm) {
     run.scene_name = scene_name(path);
     run.threads = args.threads;
     run.quiet = args.quiet;
-    if (comm && args.checkpoint_every > 0) {
-        std::fprintf(stderr, "rivulet: --checkpoint-every is not yet distributed (this run has %d ranks)\n", comm->size());
-        return kExitBadInput;
-    }
 
     // 2. The output directory: creatable and writable, before any simulation work.
     run.dir = args.out.empty() ? (fs::path("out") / run.scene_name).string() : args.out;
@@ -258,7 +267,8 @@ int run_command(const RunArgs& args, Communicator* comm) {
     return simulate(*sim, *out, run, schedule, comm);
 }
 
-int resume_command(const ResumeArgs& args) {
+int resume_command(const ResumeArgs& args, Communicator* comm) {
+    if (comm && comm->size() <= 1) comm = nullptr;  // one rank: the run in one process
     // Everything is checked before anything is written: the checkpoint, its scene, the state's fit.
     Checkpoint cp;
     try {
@@ -295,11 +305,13 @@ int resume_command(const ResumeArgs& args) {
     std::unique_ptr<JobSystem> jobs = make_job_system(run.threads);
     std::unique_ptr<Simulation> sim;
     try {
-        sim = std::make_unique<Simulation>(def, jobs.get());
+        // Every rank reads the same checkpoint, so each finds the same problem, if any.
+        sim = std::make_unique<Simulation>(def, jobs.get(), comm);
+        const size_t fluid = sim->total_fluid_count();
         if (static_cast<uint64_t>(sim->dimension()) != static_cast<uint64_t>(cp.dimension) ||
-            sim->fluid_count() != cp.fluid_count || sim->boundary_count() != cp.boundary_count) {
+            fluid != cp.fluid_count || sim->boundary_count() != cp.boundary_count) {
             std::fprintf(stderr, "rivulet: %s: its scene makes %zu fluid and %zu boundary particles in %dD, the "
-                         "checkpoint has %llu and %llu in %dD\n", path.c_str(), sim->fluid_count(), sim->boundary_count(),
+                         "checkpoint has %llu and %llu in %dD\n", path.c_str(), fluid, sim->boundary_count(),
                          sim->dimension(), static_cast<unsigned long long>(cp.fluid_count),
                          static_cast<unsigned long long>(cp.boundary_count), cp.dimension);
             return kExitBadInput;
@@ -312,7 +324,7 @@ int resume_command(const ResumeArgs& args) {
 
     std::unique_ptr<OutputDir> out;
     try {
-        out = std::make_unique<OutputDir>(run.dir, parse_frame_format(def.output.format), cp.output, def.probes);
+        out = std::make_unique<OutputDir>(run.dir, parse_frame_format(def.output.format), cp.output, def.probes, comm);
         out->write_scene(scene_to_json(def));  // the end time of --until
     } catch (const IoError& e) {
         std::fprintf(stderr, "rivulet: %s\n", e.what());
@@ -322,7 +334,7 @@ int resume_command(const ResumeArgs& args) {
     schedule.next_frame = cp.next_frame;
     schedule.checkpoint_every = cp.checkpoint_every;
     schedule.next_checkpoint = cp.next_checkpoint;
-    return simulate(*sim, *out, run, schedule);
+    return simulate(*sim, *out, run, schedule, comm);
 }
 
 }  // namespace rivulet::cli

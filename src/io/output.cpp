@@ -109,27 +109,37 @@ GatheredFrame gathered(const std::vector<std::vector<char>>& parts, size_t d) {
 }  // namespace
 
 OutputDir::OutputDir(std::string dir, FrameFormat format, const OutputProgress& progress,
-                     const std::vector<ProbeDef>& probes)
-    : dir_(std::move(dir)), format_(format), frames_(progress.frames) {
-    open_dir();
-    std::error_code ec;
-    static const std::regex numbered(R"(frame_([0-9]+)\.(vtp|csv))"), last_good(R"(last_good\.(vtp|csv))");
-    for (const fs::directory_entry& entry : fs::directory_iterator(dir_, ec)) {
-        if (!entry.is_regular_file()) continue;
-        const std::string name = entry.path().filename().string();
-        std::smatch m;
-        const bool later = std::regex_match(name, m, numbered) && std::stoull(m[1].str()) >= progress.frames;
-        if (later || std::regex_match(name, last_good)) fs::remove(entry.path(), ec);
-    }
+                     const std::vector<ProbeDef>& probes, Communicator* comm)
+    : dir_(std::move(dir)), format_(format), comm_(comm && comm->size() > 1 ? comm : nullptr), frames_(progress.frames) {
     series_.restore(progress.series);
     stats_.restore(progress.stats_rows, progress.stats_count);
-    if (format_ == FrameFormat::vtk) write_file_atomic(path("frames.pvd"), series_.text());
-    write_file_atomic(path("stats.csv"), stats_.text());
     if (!probes.empty()) {
         probes_ = std::make_unique<ProbeTable>(probes);
         probes_->restore(progress.probe_rows, progress.probe_count);
-        write_file_atomic(path("probes.csv"), probes_->text());
     }
+    std::string failure;
+    if (!comm_ || comm_->rank() == 0) {
+        try {
+            open_dir();
+            std::error_code ec;
+            static const std::regex numbered(R"(frame_([0-9]+)(_p[0-9]+)?\.(vtp|pvtp|csv))"),
+                last_good(R"(last_good(_p[0-9]+)?\.(vtp|pvtp|csv))");
+            for (const fs::directory_entry& entry : fs::directory_iterator(dir_, ec)) {
+                if (!entry.is_regular_file()) continue;
+                const std::string name = entry.path().filename().string();
+                std::smatch m;
+                const bool later = std::regex_match(name, m, numbered) && std::stoull(m[1].str()) >= progress.frames;
+                if (later || std::regex_match(name, last_good)) fs::remove(entry.path(), ec);
+            }
+            if (format_ == FrameFormat::vtk) write_file_atomic(path("frames.pvd"), series_.text());
+            write_file_atomic(path("stats.csv"), stats_.text());
+            if (probes_) write_file_atomic(path("probes.csv"), probes_->text());
+        } catch (const IoError& e) {
+            if (!comm_) throw;
+            failure = e.what();
+        }
+    }
+    if (comm_) agree(failure);
 }
 
 OutputProgress OutputDir::progress() const {

@@ -48,9 +48,11 @@ public:
     OutputDir(std::string dir, FrameFormat format, Communicator* comm = nullptr);
     /// Reopens `dir` to continue a run from a checkpoint: removes the frames from number progress.frames on
     /// and last_good.*, and rewrites frames.pvd, stats.csv and probes.csv (for a scene with `probes`) as
-    /// `progress` has them, dropping what was written after the checkpoint. Throws IoError naming the
-    /// directory.
-    OutputDir(std::string dir, FrameFormat format, const OutputProgress& progress, const std::vector<ProbeDef>& probes);
+    /// `progress` has them, dropping what was written after the checkpoint (the pieces and .pvtp files of a
+    /// distributed run's frames as well). Throws IoError naming the directory. With `comm` of several ranks
+    /// rank 0 does this, every rank is given the same `progress`, and the failure is thrown on all of them.
+    OutputDir(std::string dir, FrameFormat format, const OutputProgress& progress, const std::vector<ProbeDef>& probes,
+              Communicator* comm = nullptr);
     /// The tables so far, for a checkpoint.
     OutputProgress progress() const;
 
