@@ -497,8 +497,9 @@ TEST(Distributed, SavedStateContinuesOnAnyNumberOfRanks) {
     ASSERT_EQ(in_one.step_count(), 20u);
     // Saved over several ranks, the arrays are in id order whatever the partition.
     const std::vector<uint32_t> ids(in_one.ids(), in_one.ids() + in_one.fluid_count());
-    if (comm.size() > 1)
+    if (comm.size() > 1) {
         for (size_t i = 0; i < ids.size(); ++i) ASSERT_EQ(ids[i], i);
+    }
     for (int s = 0; s < 50; ++s) {
         ASSERT_TRUE(uninterrupted.step().ok);
         ASSERT_TRUE(single.step().ok);
