@@ -31,7 +31,7 @@
 //     p.encode(encoder, grid);   // one step, grid builds included
 //     p.adapt(solve);            // after the batch's readback (the Solve block, SOLVE_BYTES)
 import { WG, WG_REDUCE, MAX_BATCH, prelude, encodeDispatches, neighbourLoop, pipeline, bindGroup } from './common.js';
-import { FAILURE, stateStruct } from './wcsph.js';
+import { stateStruct, maxPerWorkgroup, reducePartials, stepDecision, pointerForce } from './wcsph.js';
 
 /// Bytes of the solve block read back with each batch.
 export const SOLVE_BYTES = 32;
@@ -126,17 +126,8 @@ export class PbfPasses {
 @group(0) @binding(5) var<storage, read> bpos: array<vec4<f32>>;
 @group(0) @binding(6) var<storage, read_write> acc: array<vec4<f32>>;
 @group(0) @binding(7) var<storage, read_write> partials: array<vec4<f32>>;
-var<workgroup> tmp: array<vec4<f32>, ${WG}>;
-@compute @workgroup_size(${WG}) fn main(@builtin(global_invocation_id) g: vec3<u32>,
-    @builtin(local_invocation_index) l: u32, @builtin(workgroup_id) wg: vec3<u32>) {
-  tmp[l] = forceOf(g.x);
-  workgroupBarrier();
-  for (var s = ${WG / 2}u; s > 0u; s = s / 2u) {
-    if (l < s) { tmp[l] = max(tmp[l], tmp[l + s]); }
-    workgroupBarrier();
-  }
-  if (l == 0u) { partials[wg.x] = tmp[0]; }
-}
+${pointerForce}
+${maxPerWorkgroup('forceOf')}
 
 fn forceOf(i: u32) -> vec4<f32> {
   if (i >= P.counts.x) { return vec4<f32>(0.0); }
@@ -173,20 +164,7 @@ fn forceOf(i: u32) -> vec4<f32> {
       let dp = max(rho0 * dot(gravity, q.xyz - xi), 0.0);
       if (dp > 0.0) { hydro += d * (F * q.w * dp); }
     }`)}
-  a += gravity - hydro * (rho0 / (rhoI * rhoI));
-  // The pointer force (rivulet::make_pointer_force), as in wcsph.js.
-  let R = P.pointer.w;
-  if (R > 0.0) {
-    let d = xi - P.pointer.xyz;
-    let r2 = dot(d, d);
-    if (r2 < R * R) {
-      let r = sqrt(r2);
-      let fall = (1.0 - r / R) * (1.0 - r / R);
-      var dir = vec3<f32>(0.0);
-      if (r > 1e-12) { dir = d / r; }
-      a += fall * (P.pointerVel.w * dir + P.visc.w * (P.pointerVel.xyz - vi));
-    }
-  }
+  a += gravity - hydro * (rho0 / (rhoI * rhoI)) + pointerAccel(xi, vi);
   acc[i] = vec4<f32>(a, 0.0);
   let a2 = dot(a, a);
   if (!finite(a2)) { return vec4<f32>(dot(vi, vi), 0.0, 0.0, 1.0); }
@@ -203,14 +181,7 @@ ${solveStruct}
 @group(0) @binding(5) var<storage, read_write> args: array<u32>;
 var<workgroup> tmp: array<vec4<f32>, ${WG_REDUCE}>;
 @compute @workgroup_size(${WG_REDUCE}) fn main(@builtin(local_invocation_index) l: u32) {
-  var v = vec4<f32>(0.0);
-  for (var k = l; k < ${groups}u; k = k + ${WG_REDUCE}u) { v = max(v, partials[k]); }
-  tmp[l] = v;
-  workgroupBarrier();
-  for (var s = ${WG_REDUCE / 2}u; s > 0u; s = s / 2u) {
-    if (l < s) { tmp[l] = max(tmp[l], tmp[l + s]); }
-    workgroupBarrier();
-  }
+${reducePartials(groups)}
   if (l != 0u) { return; }
   decide(tmp[0]);
   // The solve of this step starts (or, after a failure, every pass of it is empty).
@@ -220,30 +191,8 @@ var<workgroup> tmp: array<vec4<f32>, ${WG_REDUCE}>;
   args[0] = select(0u, ${groups}u, ok);
 }
 
-fn decide(r: vec4<f32>) {
-  if (state.code != 0u) { return; }
-  // A particle left the domain in the last step (undone by the undo pass): stop here.
-  if (state.escaped != 0u) {
-    state.code = ${FAILURE.escaped}u;
-    if (state.steps > 0u) { state.steps = state.steps - 1u; }
-    return;
-  }
-  let vmax = sqrt(r.x);
-  let amax = sqrt(r.y);
-  let h = P.upper.w;
-  var dt = P.step.z;
-  if (amax > 0.0) { dt = min(dt, 0.25 * sqrt(h / amax)); }
-  if (vmax > 0.0) { dt = min(dt, P.step.x * h / vmax); }
-  state.vmax = vmax;
-  state.amax = amax;
-  state.errmax = r.z;
-  state.dt = dt;
-  if (r.z > P.step.w) { state.code = ${FAILURE.density}u; return; }
-  if (r.w > 0.0) { state.code = ${FAILURE.acceleration}u; return; }
-  if (dt < P.step.y) { state.code = ${FAILURE.dt}u; return; }
-  dtLog[min(state.steps, ${MAX_BATCH - 1}u)] = dt;
-  state.steps = state.steps + 1u;
-}`, 'main', 'pbf.finish');
+${stepDecision('0.0')}
+`, 'main', 'pbf.finish');
 
     const predict = pipeline(device, `${pre}
 ${stateStruct(false)}

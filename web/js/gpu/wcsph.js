@@ -32,6 +32,80 @@ struct State {
   dt: f32, vmax: f32, amax: f32, errmax: f32,
 }`;
 
+/// WGSL: an entry point `main` that writes the largest of `perParticle(i)` (a vec4<f32> function) over each
+/// workgroup's particles to partials[workgroup] (needs a `partials` array).
+export const maxPerWorkgroup = (perParticle) => /* wgsl */ `
+var<workgroup> tmp: array<vec4<f32>, ${WG}>;
+@compute @workgroup_size(${WG}) fn main(@builtin(global_invocation_id) g: vec3<u32>,
+    @builtin(local_invocation_index) l: u32, @builtin(workgroup_id) wg: vec3<u32>) {
+  tmp[l] = ${perParticle}(g.x);
+  workgroupBarrier();
+  for (var s = ${WG / 2}u; s > 0u; s = s / 2u) {
+    if (l < s) { tmp[l] = max(tmp[l], tmp[l + s]); }
+    workgroupBarrier();
+  }
+  if (l == 0u) { partials[wg.x] = tmp[0]; }
+}`;
+
+/// WGSL statements for an entry point of WG_REDUCE threads (local index `l`): the largest of the `groups`
+/// entries of `partials` into tmp[0] (needs `var<workgroup> tmp: array<vec4<f32>, WG_REDUCE>`).
+export const reducePartials = (groups) => /* wgsl */ `
+  var v = vec4<f32>(0.0);
+  for (var k = l; k < ${groups}u; k = k + ${WG_REDUCE}u) { v = max(v, partials[k]); }
+  tmp[l] = v;
+  workgroupBarrier();
+  for (var s = ${WG_REDUCE / 2}u; s > 0u; s = s / 2u) {
+    if (l < s) { tmp[l] = max(tmp[l], tmp[l + s]); }
+    workgroupBarrier();
+  }`;
+
+/// WGSL `fn decide(r)`: the step's decision from the reduced maxima r = (|v|^2, |a|^2, compression, a
+/// non-finite acceleration): a failure code, or dt from the force condition and the CFL condition
+/// cfl h / (signalSpeed + v_max) (signalSpeed a WGSL expression: c0 for WCSPH, 0 for PBF), logged (needs
+/// `state` and `dtLog`).
+export const stepDecision = (signalSpeed) => /* wgsl */ `
+fn decide(r: vec4<f32>) {
+  if (state.code != 0u) { return; }
+  // A particle left the domain in the last step (undone by the undo pass): stop here.
+  if (state.escaped != 0u) {
+    state.code = ${FAILURE.escaped}u;
+    if (state.steps > 0u) { state.steps = state.steps - 1u; }
+    return;
+  }
+  let vmax = sqrt(r.x);
+  let amax = sqrt(r.y);
+  let h = P.upper.w;
+  var dt = P.step.z;
+  if (amax > 0.0) { dt = min(dt, 0.25 * sqrt(h / amax)); }
+  let speed = ${signalSpeed} + vmax;
+  if (speed > 0.0) { dt = min(dt, P.step.x * h / speed); }
+  state.vmax = vmax;
+  state.amax = amax;
+  state.errmax = r.z;
+  state.dt = dt;
+  if (r.z > P.step.w) { state.code = ${FAILURE.density}u; return; }
+  if (r.w > 0.0) { state.code = ${FAILURE.acceleration}u; return; }
+  if (dt < P.step.y) { state.code = ${FAILURE.dt}u; return; }
+  dtLog[min(state.steps, ${MAX_BATCH - 1}u)] = dt;
+  state.steps = state.steps + 1u;
+}`;
+
+/// WGSL `fn pointerAccel(xi, vi)`: the pointer force (rivulet::make_pointer_force): the velocity taken on at
+/// the follow rate and a radial push, falling smoothly to zero at the radius.
+export const pointerForce = /* wgsl */ `
+fn pointerAccel(xi: vec3<f32>, vi: vec3<f32>) -> vec3<f32> {
+  let R = P.pointer.w;
+  if (R <= 0.0) { return vec3<f32>(0.0); }
+  let d = xi - P.pointer.xyz;
+  let r2 = dot(d, d);
+  if (r2 >= R * R) { return vec3<f32>(0.0); }
+  let r = sqrt(r2);
+  let fall = (1.0 - r / R) * (1.0 - r / R);
+  var dir = vec3<f32>(0.0);
+  if (r > 1e-12) { dir = d / r; }
+  return fall * (P.pointerVel.w * dir + P.visc.w * (P.pointerVel.xyz - vi));
+}`;
+
 /// The WCSPH passes of one step. `b`: params, pos, vel (w: density), acc, rhoP, count, cellStart, bpos
 /// (w: volume), bmodel (rest part, gain, offset), bterm, rate, partials (one per WG particles), state, dtLog.
 export class WcsphPasses {
@@ -99,18 +173,9 @@ export class WcsphPasses {
 @group(0) @binding(6) var<storage, read> bterm: array<f32>;
 @group(0) @binding(7) var<storage, read_write> acc: array<vec4<f32>>;
 @group(0) @binding(8) var<storage, read_write> partials: array<vec4<f32>>;
-var<workgroup> tmp: array<vec4<f32>, ${WG}>;
-@compute @workgroup_size(${WG}) fn main(@builtin(global_invocation_id) g: vec3<u32>,
-    @builtin(local_invocation_index) l: u32, @builtin(workgroup_id) wg: vec3<u32>) {
-  // Per workgroup: the largest |v|^2, |a|^2 and compression, and whether an acceleration is not finite.
-  tmp[l] = forceOf(g.x);
-  workgroupBarrier();
-  for (var s = ${WG / 2}u; s > 0u; s = s / 2u) {
-    if (l < s) { tmp[l] = max(tmp[l], tmp[l + s]); }
-    workgroupBarrier();
-  }
-  if (l == 0u) { partials[wg.x] = tmp[0]; }
-}
+${pointerForce}
+// Per workgroup: the largest |v|^2, |a|^2 and compression, and whether an acceleration is not finite.
+${maxPerWorkgroup('forceOf')}
 
 fn forceOf(i: u32) -> vec4<f32> {
   if (i >= P.counts.x) { return vec4<f32>(0.0); }
@@ -151,21 +216,7 @@ fn forceOf(i: u32) -> vec4<f32> {
       if (P.visc.y > 0.0 && vx < 0.0) { w -= wallVisc * q.w * vx * F / ((r2 + eps) * ri.x); }
       a += d * w;
     }`)}
-  a += P.gravity.xyz;
-  // The pointer force (rivulet::make_pointer_force): the velocity taken on at the follow rate and a radial
-  // push, falling smoothly to zero at the radius.
-  let R = P.pointer.w;
-  if (R > 0.0) {
-    let d = xi - P.pointer.xyz;
-    let r2 = dot(d, d);
-    if (r2 < R * R) {
-      let r = sqrt(r2);
-      let fall = (1.0 - r / R) * (1.0 - r / R);
-      var dir = vec3<f32>(0.0);
-      if (r > 1e-12) { dir = d / r; }
-      a += fall * (P.pointerVel.w * dir + P.visc.w * (P.pointerVel.xyz - vi));
-    }
-  }
+  a += P.gravity.xyz + pointerAccel(xi, vi);
   acc[i] = vec4<f32>(a, 0.0);
   let a2 = dot(a, a);
   if (!finite(a2)) { return vec4<f32>(dot(vi, vi), 0.0, 0.0, 1.0); }
@@ -179,38 +230,11 @@ ${stateStruct(false)}
 @group(0) @binding(3) var<storage, read_write> dtLog: array<f32>;
 var<workgroup> tmp: array<vec4<f32>, ${WG_REDUCE}>;
 @compute @workgroup_size(${WG_REDUCE}) fn main(@builtin(local_invocation_index) l: u32) {
-  var v = vec4<f32>(0.0);
-  for (var k = l; k < ${groups}u; k = k + ${WG_REDUCE}u) { v = max(v, partials[k]); }
-  tmp[l] = v;
-  workgroupBarrier();
-  for (var s = ${WG_REDUCE / 2}u; s > 0u; s = s / 2u) {
-    if (l < s) { tmp[l] = max(tmp[l], tmp[l + s]); }
-    workgroupBarrier();
-  }
-  if (l != 0u || state.code != 0u) { return; }
-  // A particle left the domain in the last step (undone by the undo pass): stop here.
-  if (state.escaped != 0u) {
-    state.code = ${FAILURE.escaped}u;
-    if (state.steps > 0u) { state.steps = state.steps - 1u; }
-    return;
-  }
-  let r = tmp[0];
-  let vmax = sqrt(r.x);
-  let amax = sqrt(r.y);
-  let h = P.upper.w;
-  var dt = P.step.z;
-  if (amax > 0.0) { dt = min(dt, 0.25 * sqrt(h / amax)); }
-  dt = min(dt, P.step.x * h / (P.eos.y + vmax));
-  state.vmax = vmax;
-  state.amax = amax;
-  state.errmax = r.z;
-  state.dt = dt;
-  if (r.z > P.step.w) { state.code = ${FAILURE.density}u; return; }
-  if (r.w > 0.0) { state.code = ${FAILURE.acceleration}u; return; }
-  if (dt < P.step.y) { state.code = ${FAILURE.dt}u; return; }
-  dtLog[min(state.steps, ${MAX_BATCH - 1}u)] = dt;
-  state.steps = state.steps + 1u;
-}`, 'main', 'wcsph.finish');
+${reducePartials(groups)}
+  if (l == 0u) { decide(tmp[0]); }
+}
+${stepDecision('P.eos.y')}
+`, 'main', 'wcsph.finish');
     // With x_ij = x_i - x_j and grad_i W_ij = x_ij F_ij (density_diffusion_fourtakas2019.h):
     //   D_i = 2 delta h c0 (m / rho0) sum_j (rho_j - rho_i - rho^H_ij) (x_ji . grad_i W_ij) / (r^2 + 0.01 h^2),
     //   rho^H_ij = rho0 g . (x_j - x_i) / c0^2; fluid pairs only, the neighbour volume m / rho0.
