@@ -48,11 +48,13 @@ long='^validation\.|^python\.|^mpi\.|^Solver[A-Za-z]+\.|^Solvers/|'\
 ctest --test-dir "$build" --output-on-failure -j 2 -E "$long"
 # Of the physics cases, one per solver: the tank at rest (10-55 s each under the sanitizers).
 ctest --test-dir "$build" --output-on-failure -j 2 -R '^Solver[A-Za-z]+\.HydrostaticTankDensityAtRest$'
-# The MPI tests without the leak check: Open MPI's components leak at MPI_Finalize and are unloaded before
-# the check, so their leaks have no stack to suppress by; AddressSanitizer's other checks stay on.
+# The MPI tests on two ranks, which take every exchange and migration path, and the CLI's MPI cases; the
+# runs on 1, 3 and 4 ranks and the validation cases (minutes each under the sanitizers) run in the release
+# suite. Without the leak check: Open MPI's components leak at MPI_Finalize and are unloaded before the
+# check, so their leaks have no stack to suppress by; AddressSanitizer's other checks stay on.
 # (None without RIVULET_MPI.)
 ASAN_OPTIONS="${ASAN_OPTIONS/detect_leaks=1/detect_leaks=0}" \
-  ctest --test-dir "$build" --output-on-failure -j 2 -R '^mpi\.'
+  ctest --test-dir "$build" --output-on-failure -j 2 -R '^mpi\.(np2|cli\.)'
 check_reports ctest
 
 work="$reports/runs"
