@@ -72,21 +72,24 @@ void print_summary(const Simulation& sim, const Tally& tally, double wall, const
     const size_t particles = sim.total_fluid_count();
     if (comm) {
         // Per step, averaged over the ranks: the time inside communication calls (halo, migration,
-        // reductions, gathers for output, and the waits for slower ranks) and the rest; bytes all ranks sent.
+        // reductions, gathers for output, and the waits for slower ranks) and the rest; the migration's wall
+        // time (its packing and its exchange); bytes all ranks sent.
         const double calls = static_cast<double>(comm->calls);  // this rank's; every rank makes the same calls
-        const double mine[2] = {comm->seconds, static_cast<double>(comm->bytes_sent)};
-        const std::vector<double> all = comm->all_gather(mine, 2);
-        double exchange = 0.0, bytes = 0.0;
-        for (size_t r = 0; r < all.size(); r += 2) {
+        const double mine[3] = {comm->seconds, static_cast<double>(comm->bytes_sent), sim.migration_seconds()};
+        const std::vector<double> all = comm->all_gather(mine, 3);
+        double exchange = 0.0, bytes = 0.0, migration = 0.0;
+        for (size_t r = 0; r < all.size(); r += 3) {
             exchange += all[r];
             bytes += all[r + 1];
+            migration += all[r + 2];
         }
         exchange /= comm->size();
+        migration /= comm->size();
         const double per = tally.steps ? 1e3 / steps : 0.0;
-        std::printf("ranks: %d, %.3f ms per step: compute %.3f ms, communication %.3f ms in %.1f calls; %.0f bytes sent "
-                    "per step (all ranks)\n",
+        std::printf("ranks: %d, %.3f ms per step: compute %.3f ms, communication %.3f ms in %.1f calls, migration "
+                    "%.3f ms (packing included); %.0f bytes sent per step (all ranks)\n",
                     comm->size(), wall * per, (wall - exchange) * per, exchange * per, calls * per * 1e-3,
-                    tally.steps ? bytes / steps : 0.0);
+                    migration * per, tally.steps ? bytes / steps : 0.0);
     }
     std::printf("%s %s steps in %s (%.0f steps/s), %s particles, t = %.4g s, mean dt %.3g s, "
                 "%.2f solver iterations/step, density error avg %.3g%% max %.3g%%; output in %s\n",

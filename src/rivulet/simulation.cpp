@@ -6,6 +6,7 @@
 #include <limits>
 
 #include "parallel/communicator.h"
+#include "parallel/halo.h"
 #include "params.h"
 #include "probes.h"
 #include "solvers/pressure_solver.h"
@@ -30,6 +31,7 @@ public:
     virtual size_t fluid_count() const = 0;
     virtual size_t total_fluid_count() const = 0;
     virtual Communicator* comm() const = 0;
+    virtual double migration_seconds() const = 0;
     virtual size_t boundary_count() const = 0;
     virtual size_t memory_bytes() const = 0;
     virtual const float* positions() const = 0;
@@ -125,6 +127,7 @@ public:
                            : world_.owned_count();
     }
     Communicator* comm() const override { return world_.comm; }
+    double migration_seconds() const override { return world_.halo() ? world_.halo()->counters().migration_seconds : 0.0; }
     size_t boundary_count() const override { return world_.boundary.size(); }
     size_t memory_bytes() const override { return world_.memory_bytes() + solver_->memory_bytes(); }
     const float* positions() const override { return reinterpret_cast<const float*>(world_.fluid.x.data()); }
@@ -233,6 +236,7 @@ double Simulation::particle_mass() const { return impl_->mass(); }
 double Simulation::support_radius() const { return impl_->support_radius(); }
 size_t Simulation::fluid_count() const { return impl_->fluid_count(); }
 size_t Simulation::total_fluid_count() const { return impl_->total_fluid_count(); }
+double Simulation::migration_seconds() const { return impl_->migration_seconds(); }
 size_t Simulation::boundary_count() const { return impl_->boundary_count(); }
 size_t Simulation::memory_bytes() const { return impl_->memory_bytes(); }
 const float* Simulation::positions() const { return impl_->positions(); }

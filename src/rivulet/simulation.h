@@ -162,6 +162,7 @@ public:
     double support_radius() const;         ///< Kernel support radius H (m).
     size_t fluid_count() const;            ///< Fluid particles (this rank's in a distributed run).
     size_t total_fluid_count() const;      ///< Fluid particles of all ranks.
+    double migration_seconds() const;      ///< Wall time this rank spent migrating particles (s; 0 in one process).
     size_t boundary_count() const;         ///< Boundary (wall and obstacle) particles.
     size_t memory_bytes() const;           ///< Bytes held for particles, neighbour search and solver state.
 

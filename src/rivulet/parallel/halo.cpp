@@ -144,6 +144,7 @@ void Halo<D>::repartition(World<D>& w) {
 
 template <int D>
 void Halo<D>::migrate(World<D>& w) {
+    Timed timed(counters_.migration_seconds);
     const size_t ranks = static_cast<size_t>(comm_.size());
     const int me = comm_.rank();
     const size_t record = record_bytes(w);

@@ -42,6 +42,7 @@ struct HaloCounters {
     uint64_t ghosts = 0;       ///< Ghosts this rank received, summed over steps.
     uint64_t rebalances = 0;   ///< New partitions after the first.
     double seconds = 0.0;      ///< Wall time in the hooks (s), packing and communication.
+    double migration_seconds = 0.0;  ///< Of that, wall time moving particles to new owners (s).
 };
 
 /// Migration and ghost exchange of one rank's World<D>.
