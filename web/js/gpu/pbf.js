@@ -31,7 +31,7 @@
 //     p.encode(encoder, grid);   // one step, grid builds included
 //     p.adapt(solve);            // after the batch's readback (the Solve block, SOLVE_BYTES)
 import { WG, WG_REDUCE, MAX_BATCH, prelude, encodeDispatches, neighbourLoop, pipeline, bindGroup } from './common.js';
-import { stateStruct, maxPerWorkgroup, reducePartials, stepDecision, pointerForce } from './wcsph.js';
+import { stateStruct, maxPerWorkgroup, reducePartials, stepDecision, pointerForce, summationDensity } from './wcsph.js';
 
 /// Bytes of the solve block read back with each batch.
 export const SOLVE_BYTES = 32;
@@ -100,23 +100,11 @@ export class PbfPasses {
 @compute @workgroup_size(${WG}) fn main(@builtin(global_invocation_id) g: vec3<u32>) {
   let i = g.x;
   if (i >= P.counts.x) { return; }
-  let H2 = P.lower.w * P.lower.w;
-  let xi = pos[i].xyz;
-  var fs = 0.0;
-  var bs = 0.0;
-  var k = 0u;
-  ${neighbourLoop('xi', fluidBase, `
-    let d = xi - pos[j].xyz;
-    let r2 = dot(d, d);
-    if (r2 < H2) { fs += kernelW(sqrt(r2)); k++; }`)}
-  ${neighbourLoop('xi', wallBase, `
-    let q = bpos[j];
-    let d = xi - q.xyz;
-    let r2 = dot(d, d);
-    if (r2 < H2) { bs += q.w * kernelW(sqrt(r2)); k++; }`)}
-  rhoP[i] = vec2<f32>(P.gravity.w * fs + P.eos.x * bs, rhoP[i].y);
-  count[i] = f32(k) - 1.0;
-}`, 'main', 'pbf.density');
+  let sums = summationDensity(pos[i].xyz);
+  rhoP[i] = vec2<f32>(sums.x, rhoP[i].y);
+  count[i] = sums.y;
+}
+${summationDensity(fluidBase, wallBase)}`, 'main', 'pbf.density');
 
     const forces = pipeline(device, `${pre}
 @group(0) @binding(1) var<storage, read> pos: array<vec4<f32>>;

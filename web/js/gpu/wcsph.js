@@ -90,6 +90,26 @@ fn decide(r: vec4<f32>) {
   state.steps = state.steps + 1u;
 }`;
 
+/// WGSL `fn summationDensity(xi)`: (rho, neighbour count without the particle itself) at xi by kernel
+/// summation over the fluid (m W) and the walls (rho0 V_b W); needs `pos`, `bpos` and `cellStart`.
+export const summationDensity = (fluidBase, wallBase) => /* wgsl */ `
+fn summationDensity(xi: vec3<f32>) -> vec2<f32> {
+  let H2 = P.lower.w * P.lower.w;
+  var fs = 0.0;
+  var bs = 0.0;
+  var k = 0u;
+  ${neighbourLoop('xi', fluidBase, `
+    let d = xi - pos[j].xyz;
+    let r2 = dot(d, d);
+    if (r2 < H2) { fs += kernelW(sqrt(r2)); k++; }`)}
+  ${neighbourLoop('xi', wallBase, `
+    let q = bpos[j];
+    let d = xi - q.xyz;
+    let r2 = dot(d, d);
+    if (r2 < H2) { bs += q.w * kernelW(sqrt(r2)); k++; }`)}
+  return vec2<f32>(P.gravity.w * fs + P.eos.x * bs, f32(k) - 1.0);
+}`;
+
 /// WGSL `fn pointerAccel(xi, vi)`: the pointer force (rivulet::make_pointer_force): the velocity taken on at
 /// the follow rate and a radial push, falling smoothly to zero at the radius.
 export const pointerForce = /* wgsl */ `
@@ -145,25 +165,14 @@ export class WcsphPasses {
     return;
   }
   let i = g.x;
-  let xi = pos[i].xyz;
-  var fs = 0.0;
-  var bs = 0.0;
-  var k = 0u;
-  ${neighbourLoop('xi', fluidBase, `
-    let d = xi - pos[j].xyz;
-    let r2 = dot(d, d);
-    if (r2 < H2) { fs += kernelW(sqrt(r2)); k++; }`)}
-  ${neighbourLoop('xi', wallBase, `
-    let q = bpos[j];
-    let d = xi - q.xyz;
-    let r2 = dot(d, d);
-    if (r2 < H2) { bs += q.w * kernelW(sqrt(r2)); k++; }`)}
-  var rho = P.gravity.w * fs + rho0 * bs;
+  let sums = summationDensity(pos[i].xyz);
+  var rho = sums.x;
   let v = vel[i];
   if (P.density.x > 0.0) { rho = v.w; } else { vel[i] = vec4<f32>(v.xyz, rho); }
   rhoP[i] = vec2<f32>(rho, eosPressure(rho));
-  count[i] = f32(k) - 1.0;
-}`, 'main', 'wcsph.density');
+  count[i] = sums.y;
+}
+${summationDensity(fluidBase, wallBase)}`, 'main', 'wcsph.density');
     const forces = pipeline(device, `${pre}
 @group(0) @binding(1) var<storage, read> pos: array<vec4<f32>>;
 @group(0) @binding(2) var<storage, read> vel: array<vec4<f32>>;
