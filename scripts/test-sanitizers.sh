@@ -9,7 +9,7 @@
 #   RIVULET_FUZZ_SECONDS=0 bash scripts/test-sanitizers.sh   # without the fuzzer
 #
 # Left out of ctest here: the physics cases (every solver's cases of tests/test_solver_*.cpp, the long
-# validation tests and the Lobovsky script), 10-25x slower under the sanitizers and together over an hour on
+# validation tests, the fine-resolution dam break and the Lobovsky script), 10-25x slower under the sanitizers and together over an hour on
 # 2 cores, but for one tank at rest per solver; the release suite runs them all, and the runs below put every
 # solver under the sanitizers. The Python tests are left out too: the interpreter is not built with the
 # sanitizers, so it cannot load an instrumented module.
@@ -42,7 +42,7 @@ check_reports() {
   fi
 }
 
-long='^validation\.|^python\.|^mpi\.|^Solver[A-Za-z]+\.|^Solvers/|'\
+long='^validation\.|^python\.|^mpi\.|^Solver[A-Za-z]+\.|^Solvers/|^FineResolution\.|'\
 '^Validation(DamBreak|DamBreak3D|Energy|Hydrostatic)\.|'\
 '^DensityDiffusion\.SmoothsThePressureWaveDemo$|^SurfaceTension\.ZeroGravitySquarePullsIntoCircle$'
 ctest --test-dir "$build" --output-on-failure -j 2 -E "$long"

@@ -1,6 +1,6 @@
 // Checkpoints: Simulation::save_state / load_state continue a run bit for bit for every solver, with the
-// state that only some runs exercise (a soft start in progress, step-length limits after unconverged
-// solves, remainder steps, continuity density, XSPH, surface tension); the file format refuses other
+// state that only some runs exercise (the first steps, step-length limits after unconverged solves,
+// remainder steps, continuity density, XSPH, surface tension); the file format refuses other
 // versions, corruption and truncation, and a failed write keeps the previous checkpoint.
 #include <gtest/gtest.h>
 #include <unistd.h>
@@ -33,8 +33,8 @@ const std::vector<ContinuationCase>& continuation_cases() {
         // Mid-run (the column collapsing, the front running), saved after a 0.3 ms remainder step: the next
         // steps' warm starts are rescaled by the last dt (pressure_solver.h, kRemainderStep).
         {"dam_break_after_remainder_step", {}, 0.02, 0.1003, 0.16},
-        // About 24 steps in: inside DFSPH's soft start (29 steps, convergence_dt.h).
-        {"soft_start", {}, 0.0007, 0.0105, 0.021},
+        // Fifteen frames in, among the first steps after the hydrostatic start (hydrostatic_start.h).
+        {"first_steps", {}, 0.0007, 0.0105, 0.021},
         // Solves end at max_iterations: the step-length limit halves and grows back (convergence_dt.h).
         {"unconverged_solves", {"solver.max_iterations=4"}, 0.01, 0.03, 0.05},
         // WCSPH's continuity density with delta-SPH; XSPH and surface tension for every solver.

@@ -219,26 +219,6 @@ TEST(ConvergenceDtLimit, HalvesGrowsBackAndCanBeTurnedOff) {
     EXPECT_TRUE(std::isinf(limit.limit()));
 }
 
-// The soft start (ConvergenceDtLimit::soft_start): the limit starts at dt_max / 16 and grows as after a
-// halving, 10% per step that converged in a quarter of max_iterations, until it is released above dt_max
-// (1.1^29 = 15.9 < 16 < 1.1^30); nothing with solver.adaptive_dt = false. The rule's own numbers.
-TEST(ConvergenceDtLimit, SoftStartBeginsAtASixteenthOfDtMax) {
-    rivulet::SolverDef s;  // dt_max 2 ms, max_iterations 100
-    rivulet::ConvergenceDtLimit limit;
-    limit.soft_start(s);
-    EXPECT_DOUBLE_EQ(limit.limit(), s.dt_max / 16.0);
-    limit.record(s, limit.limit(), true, 30);  // converged in more than a quarter of the limit: held
-    EXPECT_DOUBLE_EQ(limit.limit(), s.dt_max / 16.0);
-    for (int k = 0; k < 29; ++k) limit.record(s, limit.limit(), true, 2);
-    EXPECT_LT(limit.limit(), s.dt_max);
-    limit.record(s, limit.limit(), true, 2);
-    EXPECT_TRUE(std::isinf(limit.limit()));
-    rivulet::ConvergenceDtLimit off;
-    s.adaptive_dt = false;
-    off.soft_start(s);
-    EXPECT_TRUE(std::isinf(off.limit()));
-}
-
 // The last two steps before an output time are even (landing_dt, pressure_solver.h) instead of a full step
 // and a short remainder. Exact: the expected values are the rule's own halves.
 TEST(LandingDt, EvensOutTheLastTwoStepsBeforeAnOutputTime) {
@@ -251,8 +231,8 @@ TEST(LandingDt, EvensOutTheLastTwoStepsBeforeAnOutputTime) {
     EXPECT_EQ(rivulet::landing_dt(2e-3, 5e-3), 2e-3);         // a full step, then 1.5 + 1.5 ms
 }
 
-// A run with frames every 5 ms at dt_max 2 ms reaches each frame in steps of 2, 1.5 and 1.5 ms (without
-// solver.adaptive_dt, whose soft start would begin with steps of dt_max / 16).
+// A run with frames every 5 ms at dt_max 2 ms reaches each frame in steps of 2, 1.5 and 1.5 ms
+// (solver.adaptive_dt off: landing_dt alone chooses the steps).
 TEST(LandingDt, FramesAreReachedWithoutARemainderStep) {
     SimulationDef def = small_dam_break(2);
     def.solver.name = "dfsph";

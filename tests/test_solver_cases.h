@@ -204,17 +204,8 @@ inline void dam_break_2d_case(const std::string& solver) {
     ASSERT_EQ(err, "") << "the dam break blew up";
     ASSERT_NEAR(front.front().Z, 1.0, 1e-4);
     // Best global shift, as the core's dam-break test (the allowance for the gate's release instant).
-    double best_shift = 0.0, best_error = 1e300;
-    for (int k = -40; k <= 40; ++k) {
-        const double dT = 0.005 * k;
-        double worst = 0.0;
-        for (const FrontPoint& e : experiment)
-            if (e.T >= 0.8 && e.T <= 3.0) worst = std::max(worst, std::abs(interpolate(front, e.T + dT) - e.Z) / e.Z);
-        if (worst < best_error - 1e-12) {
-            best_error = worst;
-            best_shift = dT;
-        }
-    }
+    const FrontFit fit = fit_front(front, experiment);
+    const double best_shift = fit.shift, best_error = fit.error;
     const double v_fall = std::sqrt(2.0 * kGravity * 2.0 * a);
     std::printf("[%s dam break 2D] %zu particles, %llu steps to 1 s, mean %.1f iterations/step; front: shift dT = "
                 "%+.3f, worst error %.1f%%; max speed %.2f m/s (free fall %.2f); density error mean %.3f%%, largest "
@@ -412,8 +403,11 @@ inline void obstacle_2d_case(const std::string& solver) {
     // The same leak criterion as the domain walls (expect_no_leak): a centre in the half-spacing gap between
     // the surface and the box's first particle layer touches the obstacle; one past that layer is inside it.
     expect_no_leak(deepest, def.particle_spacing, "box obstacle");
-    // Explosion: the largest single-particle compression stays far below solver.blowup_density_error (0.3).
-    EXPECT_LT(worst_density, 0.1);
+    // Explosion: the largest single-particle compression stays well below solver.blowup_density_error (0.3).
+    // At the impact it is chaotic, as the solves converge on the mean compression: gravity scaled by
+    // 1 +- 1e-6 or 1 + 1e-5 moves it over 5-17% (DFSPH, IISPH, PCISPH; measured 2026-12-24). Bound: two
+    // thirds of the blow-up threshold.
+    EXPECT_LT(worst_density, 2.0 / 3.0 * def.solver.blowup_density_error);
 }
 
 /// solver.cache_gradients = false (W'(r)/r recomputed at every visit instead of kept per listed pair) must

@@ -77,12 +77,12 @@ TEST(SolverDfsph, ChebyshevWeightsFollowWang2015) {
 }
 
 // solver.chebyshev_rho on a column 60 layers deep (the Martin & Moyce tank, 7,200 particles) from rest to
-// t = 0.05 s, where the plain Jacobi solves need ~20 density iterations per step: the same tolerance in
-// about half the iterations. Measured: 910 plain against 447 accelerated
-// density iterations in all (0.49). The bound 0.75 leaves room for rounding-level changes of either run and fails
+// t = 0.05 s, where the plain Jacobi solves need ~5 density iterations per step (the steps follow the
+// column's height, docs/solvers.md): the same tolerance in fewer iterations. Measured: 418 plain against
+// 278 accelerated density iterations in all (0.67). The bound 0.75 leaves room for rounding-level changes of either run and fails
 // when the acceleration is lost (1.0). Both runs must end within 2x the solver's tolerance (as
 // deep_column_case), and reach t = 0.05 s.
-TEST(SolverDfsph, ChebyshevAccelerationHalvesTheIterationsOfADeepColumn) {
+TEST(SolverDfsph, ChebyshevAccelerationCutsTheIterationsOfADeepColumn) {
     const DeepColumnIterations plain = deep_column_iterations("dfsph", 0.0);
     const DeepColumnIterations accelerated = deep_column_iterations("dfsph", 0.95);
     const double ratio = static_cast<double>(accelerated.iterations) / static_cast<double>(plain.iterations);

@@ -54,10 +54,9 @@ TEST(SolverIisph, RecomputedGradientFactorsGiveTheSameRun) { recomputed_gradient
 
 // solver.chebyshev_rho (the Chebyshev weights of Wang 2015, solvers/chebyshev_wang2015.h, on both relaxed Jacobi
 // solves) on a column 60 layers deep (the Martin & Moyce tank, 7,200 particles) from rest to t = 0.05 s, as
-// SolverDfsph.ChebyshevAccelerationHalvesTheIterationsOfADeepColumn: the same tolerances in about half the
-// iterations, correction and steady solves counted together. Measured: 243 + 1278 iterations in 58 steps
-// plain against 113 + 680 in 40 accelerated (0.52; fewer steps because fewer solves end at
-// solver.max_iterations, which halves dt: convergence_dt.h). The bound 0.6 leaves room for rounding-level
+// SolverDfsph.ChebyshevAccelerationCutsTheIterationsOfADeepColumn: the same tolerances in about half the
+// iterations, correction and steady solves counted together. Measured: 563 + 841 iterations in 87 steps
+// plain against 317 + 344 in 87 accelerated (0.47). The bound 0.6 leaves room for rounding-level
 // changes of either run and fails when the acceleration is lost (1.0). Both runs must end within 2x the
 // solver's tolerance (as deep_column_case), and reach t = 0.05 s.
 TEST(SolverIisph, ChebyshevAccelerationHalvesTheIterationsOfADeepColumn) {

@@ -231,4 +231,24 @@ inline double interpolate(const std::vector<FrontPoint>& s, double T) {
     return a.Z + (b.Z - a.Z) * (T - a.T) / (b.T - a.T);
 }
 
+/// The surge front against Martin & Moyce (1952) with one global time shift: the shift dT in [-0.2, 0.2]
+/// (steps of 0.005) that minimises the worst relative error |Z_sph(T + dT) - Z_exp(T)| / Z_exp over the
+/// experiment's points with T in [0.8, 3.0] (the simulation instant is T_exp + dT: the experiment's release
+/// instant is uncertain, its gate was not removed instantly).
+struct FrontFit {
+    double shift = 0.0;  ///< dT of the best fit.
+    double error = 1e300;  ///< Its worst relative error.
+};
+inline FrontFit fit_front(const std::vector<FrontPoint>& front, const std::vector<FrontPoint>& experiment) {
+    FrontFit best;
+    for (int k = -40; k <= 40; ++k) {
+        const double dT = 0.005 * k;
+        double worst = 0.0;
+        for (const FrontPoint& e : experiment)
+            if (e.T >= 0.8 && e.T <= 3.0) worst = std::max(worst, std::abs(interpolate(front, e.T + dT) - e.Z) / e.Z);
+        if (worst < best.error - 1e-12) best = {dT, worst};
+    }
+    return best;
+}
+
 }  // namespace rivulet_validation

@@ -53,19 +53,8 @@ TEST(ValidationDamBreak, SurgeFrontMatchesMartinMoyce1952) {
     // Tolerance 10% of Z: at a / 40 the front is resolved to 1/40 of a (2.5% of Z = 1, less at
     // larger Z); the rest of the band covers the experiment's scatter (Martin & Moyce report repeated runs
     // differing by several per cent) and the free-slip floor of the model.
-    double best_shift = 0.0, best_error = 1e300;
-    for (int k = -40; k <= 40; ++k) {
-        const double dT = 0.005 * k;
-        double worst = 0.0;
-        for (const FrontPoint& e : experiment) {
-            if (e.T < 0.8 || e.T > 3.0) continue;
-            worst = std::max(worst, std::abs(interpolate(front, e.T + dT) - e.Z) / e.Z);
-        }
-        if (worst < best_error - 1e-12) {
-            best_error = worst;
-            best_shift = dT;
-        }
-    }
+    const FrontFit fit = fit_front(front, experiment);
+    const double best_shift = fit.shift, best_error = fit.error;
     std::printf("[dam break] a = %.3f m, spacing a/%d = %.5f m, %zu particles, %llu steps, max speed %.2f m/s\n", a,
                 layers, spacing, sim.fluid_count(), static_cast<unsigned long long>(sim.step_count()), vmax);
     std::printf("[dam break] time shift used dT = %+.3f (simulation T = T_exp + dT); worst error %.1f%%\n",

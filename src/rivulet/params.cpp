@@ -276,7 +276,8 @@ std::vector<ParamDecl> make_simulation_parameters() {
     p.push_back(choice<D>("solver.name", solver_names(), "Pressure solver, by registered name.", true,
                           [](auto& d) -> auto& { return d.solver.name; }));
     p.push_back(real<D>("solver.cfl", "1", 0, 1, true,
-                        "CFL number: dt <= cfl h / (c0 + v_max) for WCSPH, cfl h / v_max for the iterative solvers.",
+                        "CFL number: dt <= cfl h / (c0 + v_max) for WCSPH, cfl h / v_max for PBF and cfl h / "
+                        "max(v_max, sqrt(|g| H)) for DFSPH, IISPH and PCISPH (H: the fluid's height).",
                         true, [](auto& d) -> auto& { return d.solver.cfl; }));
     p.push_back(real<D>("solver.dt_min", "s", 0, 1, true,
                         "Shortest step allowed; a step that would be shorter stops the run as exploded.", true,
@@ -303,8 +304,7 @@ std::vector<ParamDecl> make_simulation_parameters() {
     p.push_back(boolean<D>("solver.adaptive_dt",
                            "DFSPH, IISPH and PCISPH: a step whose pressure solve ends at solver.max_iterations short of its "
                            "tolerance halves the longest step allowed for the next steps; it grows back by 10% per "
-                           "step that converges in a quarter of solver.max_iterations. DFSPH also starts a run at "
-                           "solver.dt_max / 16 (a soft start, grown the same way). false: only the CFL condition "
+                           "step that converges in a quarter of solver.max_iterations. false: only the CFL condition "
                            "and solver.dt_max choose the step.",
                            true, [](auto& d) -> auto& { return d.solver.adaptive_dt; }));
     p.push_back(integer<D>("solver.min_iterations", "", 0, 10000, "Iterative solvers: fewest iterations per step.",

@@ -228,7 +228,7 @@ TEST(Distributed, Wcsph3DDamBreakFollowsTheSingleProcessRunFor50Steps) {
 }
 
 // An iterative solver (DFSPH, PCISPH, IISPH, PBF) over its first `steps` steps on all ranks against the same run
-// in one process (on every rank): the same dt and iteration counts at every step, and positions, velocities
+// in one process (on every rank): the same dt and iteration counts at every step (up to round-off, below), and positions, velocities
 // and densities by id. The density tolerance is one at which the scene's solves take more than their fewest
 // iterations in some steps.
 void expect_solver_follows_single_process(const char* solver, const char* name, double spacing, int steps,
@@ -244,6 +244,7 @@ void expect_solver_follows_single_process(const char* solver, const char* name, 
     weaker.gravity[1] = std::nextafter(static_cast<float>(def.gravity[1]), 1e9f);
     Simulation distributed(def, &jobs, &comm), single(def, &jobs), ulp(stronger, &jobs), ulp_weaker(weaker, &jobs);
     int fewest = 1 << 30, most = 0;  // density and divergence iterations of a step
+    int differing = 0;               // steps whose iteration counts differ from the single run's
     double ddt = 0.0;                // largest relative dt difference
     for (int s = 0; s < steps; ++s) {
         const StepResult a = distributed.step(), b = single.step();
@@ -251,19 +252,28 @@ void expect_solver_follows_single_process(const char* solver, const char* name, 
         ASSERT_TRUE(b.ok) << b.message;
         ASSERT_TRUE(ulp.step().ok);
         ASSERT_TRUE(ulp_weaker.step().ok);
-        // dt is the soft start's limit (the same bits) or the CFL step cfl h / v_max, as close as the largest
-        // speeds: within 1e-2 relative, as the velocities below.
+        // dt is the CFL step cfl h / max(v_max, sqrt(|g| H)), as close as the largest speeds and the fluid's
+        // height: within 1e-2 relative, as the velocities below.
         ddt = std::max(ddt, std::abs(a.dt - b.dt) / b.dt);
         ASSERT_NEAR(a.dt, b.dt, 1e-2 * b.dt) << "step " << s;
-        // Every rank takes the iterations of the global residuals; the single run, those of its own.
-        ASSERT_EQ(distributed.solver_report().iterations, single.solver_report().iterations) << "step " << s;
-        ASSERT_EQ(distributed.solver_report().divergence_iterations, single.solver_report().divergence_iterations)
-            << "step " << s;
+        // Every rank takes the iterations of the global residuals; the single run, those of its own. A
+        // residual within round-off of a threshold (the tolerance, a Chebyshev restart) can cost one run an
+        // iteration more than another: the single run's one-ulp twins differ from it so as well (DFSPH 3D at
+        // 3 ranks, step 17: 7 iterations in both twins against the single run's 8). So a step may differ
+        // by one iteration, in at most a tenth of the steps; a rank that decided on its own residuals
+        // would differ in most steps.
+        const int d_it = distributed.solver_report().iterations, s_it = single.solver_report().iterations;
+        const int d_div = distributed.solver_report().divergence_iterations,
+                  s_div = single.solver_report().divergence_iterations;
+        ASSERT_LE(std::abs(d_it - s_it), 1) << "step " << s << ": density iterations";
+        ASSERT_LE(std::abs(d_div - s_div), 1) << "step " << s << ": divergence iterations";
+        if (d_it != s_it || d_div != s_div) ++differing;
         const int both = single.solver_report().iterations + single.solver_report().divergence_iterations;
         fewest = std::min(fewest, both);
         most = std::max(most, both);
     }
     ASSERT_GT(most, fewest);  // the stopping tests, not a fixed count, ended the solves
+    ASSERT_LE(differing, steps / 10) << "steps whose iteration counts differ from the single run's";
     ASSERT_EQ(distributed.total_fluid_count(), single.fluid_count());
     std::vector<char> records;
     for (const std::vector<char>& part : comm.gather(states(distributed))) records.insert(records.end(), part.begin(), part.end());

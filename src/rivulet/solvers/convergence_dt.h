@@ -47,27 +47,12 @@ public:
     /// Largest single compression (max rho_i / rho0 - 1) at a step's start above which, when it grew since
     /// the last step, the step is shortened (see record_compression()).
     static constexpr double kMaxCompression = 0.10;
-    /// A soft start, for a run's first step, whose solves start from zero pressure: the limit starts at
-    /// kFloor solver.dt_max and grows by kGrow per step that converges in at most solver.max_iterations / 4
-    /// iterations (record()), to no limit once above solver.dt_max (29 such steps, ~20 ms at the default
-    /// 2 ms). From rest the CFL condition does not bind, and a deep column at the full dt_max falls onto its
-    /// floor layers faster than the solves carry their pressure up (docs/solvers.md, Known gaps). No effect
-    /// with solver.adaptive_dt = false.
-    void soft_start(const SolverDef& s) {
-        if (!s.adaptive_dt) return;
-        limit_ = kFloor * s.dt_max;
-        soft_ = true;
-    }
-    /// True while the limit is the soft start's (until a halving or its release): its steps are the ones the
-    /// solver allows, not shortened ones (DFSPH's density correction is then scaled by dt over this limit).
-    bool in_soft_start() const { return soft_; }
     /// Records the largest compression at the start of the coming step, before limit() is read: above
     /// kMaxCompression and above the last call's, the limit falls to kShrink times the last step dt_last
     /// (s), as after a solve that did not converge.
     void record_compression(const SolverDef& s, double dt_last, double largest) {
         if (s.adaptive_dt && dt_last > 0.0 && largest > kMaxCompression && largest > last_largest_) {
             limit_ = std::max(kShrink * dt_last, kFloor * s.dt_max);
-            soft_ = false;
         }
         last_largest_ = largest;
     }
@@ -76,16 +61,11 @@ public:
     void record(const SolverDef& s, double dt, bool converged, int iterations) {
         if (!s.adaptive_dt) {
             limit_ = kNone;
-            soft_ = false;
         } else if (!converged) {
             limit_ = std::max(kShrink * dt, kFloor * s.dt_max);
-            soft_ = false;
         } else if (limit_ != kNone && 4 * iterations <= s.max_iterations) {
             limit_ *= kGrow;
-            if (limit_ > s.dt_max) {
-                limit_ = kNone;
-                soft_ = false;
-            }
+            if (limit_ > s.dt_max) limit_ = kNone;
         }
     }
 
@@ -93,14 +73,12 @@ public:
     void carried_state(CarriedState& s, const std::string& prefix) {
         s.scalar(prefix + "limit", limit_);
         s.scalar(prefix + "last_largest", last_largest_);
-        s.scalar(prefix + "soft", soft_);
     }
 
 private:
     static constexpr double kNone = std::numeric_limits<double>::infinity();
     double limit_ = kNone;
     double last_largest_ = 0.0;  // the largest compression record_compression() saw last
-    bool soft_ = false;          // the limit is the soft start's (in_soft_start())
 };
 
 }  // namespace rivulet

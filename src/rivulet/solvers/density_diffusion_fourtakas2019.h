@@ -33,50 +33,11 @@
 #include <cmath>
 #include <vector>
 
+#include "solvers/hydrostatic_start.h"
 #include "solvers/pressure_solver.h"
 #include "world.h"
 
 namespace rivulet {
-
-/// Sets every fluid particle's density to its start value for a run with continuity density: the rest
-/// lattice's density rho0 / s^D (s = its block's spacing_scale), compressed by the hydrostatic pressure
-/// rho0 |g| d through the equation of state, d the depth below the top of its fluid block along gravity
-/// (a block filled at rest sits at its hydrostatic state instead of sagging from rho0 and ringing; fluid
-/// stacked on a block is not counted). A particle in no block keeps rho0. Also sets the pressure.
-template <int D>
-void hydrostatic_start_density(World<D>& w) {
-    const float rho0 = w.c.rest_density;
-    const float g = length(w.c.gravity);
-    const Vec<D> up = g > 0.0f ? w.c.gravity * (-1.0f / g) : Vec<D>{};
-    const std::vector<FluidBlockDef>& blocks = w.def.fluid_blocks;
-    // Per block: the height of its top along `up` and its lattice density.
-    std::vector<float> top(blocks.size()), lattice(blocks.size());
-    for (size_t k = 0; k < blocks.size(); ++k) {
-        float t = 0.0f;
-        for (int a = 0; a < D; ++a)
-            t += std::max(up[a] * static_cast<float>(blocks[k].min[a]), up[a] * static_cast<float>(blocks[k].max[a]));
-        top[k] = t;
-        lattice[k] = rho0 / static_cast<float>(std::pow(blocks[k].spacing_scale, D));
-    }
-    const float slack = 1e-3f * w.c.spacing;
-    parallel_for(*w.jobs, w.fluid.size(), kGrain, [&](size_t b, size_t e) {
-        for (size_t i = b; i < e; ++i) {
-            const Vec<D> x = w.fluid.x[i];
-            float rho = rho0;
-            for (size_t k = 0; k < blocks.size(); ++k) {
-                bool inside = true;
-                for (int a = 0; a < D; ++a)
-                    inside &= x[a] >= blocks[k].min[a] - slack && x[a] <= blocks[k].max[a] + slack;
-                if (!inside) continue;
-                const float depth = std::max(0.0f, top[k] - dot(up, x));
-                rho = w.c.eos.density(rho0 * g * depth) * (lattice[k] / rho0);
-                break;
-            }
-            w.fluid.rho[i] = rho;
-            w.fluid.p[i] = w.c.eos.pressure(rho);
-        }
-    });
-}
 
 /// drho_i/dt of the continuity equation with the delta-SPH diffusion term (see the file header) into
 /// rate[i] (kg/(m^3 s)), for drift velocities u (m/s, one per fluid particle), the fluid's present

@@ -8,7 +8,7 @@
 //          g_f = sum_j m grad W_ij,  g_b = sum_b rho0 V_b grad W_ib
 //      (the 2 g_b: the walls push with the mirrored pressure, below; alpha is then the exact diagonal of the
 //      linearised density change).
-//   2. non-pressure accelerations a_i, dt from the CFL condition on particle speed, v* = v + dt a.
+//   2. non-pressure accelerations a_i, dt from the CFL condition (particle speed and sqrt(|g| H), allowed_dt), v* = v + dt a.
 //   3. divergence-free solver (2017, Algorithm 2) on v*:
 //          Drho_i/Dt = sum_j m (v*_i - v*_j) . grad W_ij + sum_b rho0 V_b v*_i . grad W_ib,
 //          kappa^v_i += omega (1/dt) Drho_i/Dt alpha_i, projected to kappa^v_i >= 0
@@ -34,8 +34,7 @@
 //   hydrostatic part p_b - p_i = rho0 g . (x_b - x_i), bounded below by -p_i (p_b >= 0), applied in step 2.
 // - Both solves are accelerated by Chebyshev weights (Wang 2015, chebyshev_wang2015.h), restarted when a
 //   weighted iterate's residual exceeds the solve's first.
-// - A run's first steps are short (ConvergenceDtLimit::soft_start, convergence_dt.h) unless it starts
-//   compressed past ConvergenceDtLimit::kMaxCompression.
+// - A run's first step starts kappa^v from the hydrostatic pressure of its fluid blocks (hydrostatic_start.h).
 // kappa and kappa^v are per-particle attributes (World::add_attribute), so they follow the re-sort. The
 // displayed pressure is p_i = rho_i (kappa_i + kappa^v_i): kappa / rho is p / rho^2 of the SPH force.
 // solver.max_divergence_error is per step (mean Drho/Dt dt / rho0), as SPlisHSPlasH's maxErrorV.
@@ -50,6 +49,7 @@
 #include "parallel/halo.h"
 #include "solvers/chebyshev_wang2015.h"
 #include "solvers/convergence_dt.h"
+#include "solvers/hydrostatic_start.h"
 #include "solvers/neighbor_list.h"
 #include "solvers/pressure_solver.h"
 
@@ -86,7 +86,10 @@ constexpr float kExpansionRecovery = 0.2f;
 template <int D>
 class Dfsph final : public PressureSolver<D> {
 public:
-    explicit Dfsph(World<D>& w) : kappa_(w.add_attribute("dfsph.kappa")), kappa_v_(w.add_attribute("dfsph.kappa_v")) {}
+    explicit Dfsph(World<D>& w)
+        : kappa_(w.add_attribute("dfsph.kappa")),
+          kappa_v_(w.add_attribute("dfsph.kappa_v")),
+          kappa_v_start_(w.add_attribute("dfsph.kappa_v_start")) {}
 
     StepResult step(World<D>& w, double dt_cap) override {
         w.sort_particles();  // a distributed run's halo is made here: ghosts after the owned particles
@@ -96,28 +99,31 @@ public:
         // The blow-up check on rho_i shares its pass with dt's speed and acceleration maxima, after the
         // non-pressure accelerations (which do not change rho or v); the viscosity uses the kept gradients.
         w.compute_non_pressure_accelerations(true);
+        std::vector<float>& kappa = w.attribute(kappa_);
+        std::vector<float>& kappa_v = w.attribute(kappa_v_);
+        if (w.steps == 0) {
+            // The steady pressure starts hydrostatic (hydrostatic_start.h); dt below already sees it.
+            hydrostatic_start_pressure(w);
+            parallel_for(*w.jobs, n, kGrain, [&](size_t b, size_t e) {
+                for (size_t i = b; i < e; ++i) kappa_v[i] = w.fluid.p[i] / w.fluid.rho[i];
+            });
+        }
         double avg = 0.0, dt_free = 0.0, largest = 0.0;
-        const std::string blew_up = density_blowup_and_allowed_dt(w, 0.0, avg, dt_free, largest);
+        const std::string blew_up = density_blowup_and_allowed_dt(w, 0.0, hydrostatic_speed(w), avg, dt_free, largest);
         if (!blew_up.empty()) {
             return step_failure(w, blew_up);
         }
-        // dt: the CFL step, shortened in the run's first steps and after solves that did not converge
-        // (convergence_dt.h), and to land on an output time (dt_cap); the density correction is scaled by dt
-        // over the CFL step, or over the soft start's step (density_solve). A run that starts compressed past
-        // kMaxCompression starts at full steps: its correction, at most 1% of rho0 per step, would otherwise
-        // come 16 times as fast.
-        if (!started_ && largest <= ConvergenceDtLimit::kMaxCompression) dt_limit_.soft_start(w.def.solver);
-        started_ = true;
+        // dt: the CFL step (on particle speed and on the speed of the largest pressure, pressure_solver.h),
+        // shortened after solves that did not converge (convergence_dt.h) and to land on an output time
+        // (dt_cap); the density correction is scaled by dt over the CFL step (density_solve).
         dt_limit_.record_compression(w.def.solver, last_dt_, largest);
         const double dt_allowed = std::min(dt_free, dt_limit_.limit());  // before landing on dt_cap
         const double dt = landing_dt(dt_allowed, dt_cap);
         const float fdt = static_cast<float>(dt);
-        std::vector<float>& kappa = w.attribute(kappa_);
-        std::vector<float>& kappa_v = w.attribute(kappa_v_);
         // The solvers' warm starts and the take-back of their last, unapplied increment (see solve) are
         // per-particle updates, done in the passes next to them: one parallel loop less each.
         const float warm_v = divergence_warm_start(fdt), warm = density_warm_start(fdt);
-        compute_factors(w, fdt, kappa_v, warm_v);  // also v* = v + dt (a + the walls' hydrostatic push)
+        compute_factors(w, fdt, kappa_v, w.attribute(kappa_v_start_), warm_v);  // also v* = v + dt (a + the walls' hydrostatic push)
         const int div_iterations = divergence_solve(w, fdt);
         const bool div_converged = converged_;
         parallel_for(*w.jobs, n, kGrain, [&](size_t b, size_t e) {
@@ -127,9 +133,7 @@ public:
             }
         });
         double reached = 0.0;
-        // The soft start's steps are allowed ones: a run starting at rest density corrects in full.
-        const double allowed = dt_limit_.in_soft_start() ? dt_allowed : dt_free;
-        const int iterations = density_solve(w, fdt, static_cast<float>(dt / allowed), reached);
+        const int iterations = density_solve(w, fdt, dt_free, reached);
         dt_limit_.record(w.def.solver, dt, converged_ && div_converged, iterations);
         last_dt_ = fdt;
         last_remainder_ = dt < kRemainderStep * std::min(dt_free, dt_limit_.limit());
@@ -156,7 +160,6 @@ protected:
         s.scalar("dfsph.last_dt", last_dt_);
         s.scalar("dfsph.last_remainder", last_remainder_);
         s.scalar("dfsph.converged", converged_);
-        s.scalar("dfsph.started", started_);
         dt_limit_.carried_state(s, "dfsph.dt_limit.");
     }
 
@@ -174,7 +177,8 @@ private:
     // alpha_i and g_b,i (kept for the boundary term of the pressure impulse); also the reference scales
     // of a particle in a full rest lattice, for the neighbour-deficiency test and the degenerate guard; and
     // the divergence solver's warm start, kappa^v <- warm_v kappa^v.
-    void compute_factors(World<D>& w, float dt, std::vector<float>& kappa_v, float warm_v) {
+    void compute_factors(World<D>& w, float dt, std::vector<float>& kappa_v, std::vector<float>& kappa_v_start,
+                         float warm_v) {
         const float m = w.c.mass, rho0 = w.c.rest_density;
         const Kernel<D>& W = w.c.kernel;
         // Rest-lattice neighbour count (self excluded) and sum_j |m grad W|^2.
@@ -221,7 +225,10 @@ private:
                 const float denom = dot(gf + gb * 2.0f, gf + gb) + sq;
                 alpha_[i] = denom > guard ? w.fluid.rho[i] / denom : 0.0f;
                 gb_[i] = gb;
-                warm_start(w, kappa_v, i, warm_v, warm_v);
+                // After a remainder step only its increment is scaled (divergence_warm_start).
+                if (warm_v != 1.0f) kappa_v[i] = kappa_v_start[i] + warm_v * (kappa_v[i] - kappa_v_start[i]);
+                warm_start(w, kappa_v, i, 1.0f, 1.0f);
+                kappa_v_start[i] = kappa_v[i];
             }
         });
     }
@@ -406,12 +413,11 @@ private:
         return it;
     }
 
-    // The divergence solver's warm start factor for a step dt. kappa^v is the steady pressure
-    // (dt-independent) plus the removal of the divergence left in v*, ~ 1/dt: after a remainder step (one
-    // under half the allowed step, to land on an output time: kRemainderStep, pressure_solver.h) the latter
-    // would be applied over the long step, so the warm start is then scaled by min(1, dt_last / dt). Only
-    // after remainder steps: scaled after every shorter step it would lose a share of the steady pressure
-    // whenever the CFL step grows.
+    // The factor on the last step's increment of kappa^v in the divergence solver's warm start for a step dt.
+    // kappa^v is the steady pressure (dt-independent), carried by the warm start, plus each step's removal of
+    // the divergence left in v*, ~ 1/dt: after a remainder step (one under half the allowed step, to land on
+    // an output time: kRemainderStep, pressure_solver.h) that step's increment would be applied over the long
+    // step, so it is scaled by min(1, dt_last / dt); the steady pressure it started from is kept in full.
     float divergence_warm_start(float dt) const {
         return last_remainder_ && last_dt_ > 0.0f ? std::min(last_dt_ / dt, 1.0f) : 1.0f;
     }
@@ -442,11 +448,11 @@ private:
                      error);
     }
 
-    // `fraction` (<= 1) is dt over the step the CFL condition allows: a step shortened to land on an output
-    // time corrects only that fraction of the present density error rho_i - rho0 (the velocity divergence
-    // is still removed in full), so that the correction speed, (rho_i - rho0) / rho0 h / dt, stays that of
-    // a full step.
-    int density_solve(World<D>& w, float dt, float fraction, double& reached) {
+    // dt_free (s) is the step the CFL condition allows: a step shortened to land on an output time corrects
+    // only dt / dt_free of the present density error rho_i - rho0 (the velocity divergence is still removed in
+    // full), so that the correction speed, (rho_i - rho0) / rho0 h / dt, stays that of a full step.
+    int density_solve(World<D>& w, float dt, double dt_free, double& reached) {
+        const float fraction = static_cast<float>(dt / dt_free);
         const float rho0 = w.c.rest_density;
         const int min_iterations = std::max(0, w.def.solver.min_iterations);
         const int max_iterations = std::max(min_iterations, w.def.solver.max_iterations);
@@ -462,6 +468,7 @@ private:
     }
 
     size_t kappa_, kappa_v_;            // attribute indices: accumulated kappa and kappa^v (m^2/s^2)
+    size_t kappa_v_start_;              // attribute index: kappa^v's warm start in the last step (m^2/s^2)
     NeighborList<D> neighbors_;         // neighbours and grad W at the step's positions
     std::vector<float> alpha_;          // DFSPH factor (m^5/kg in 3D)
     std::vector<Vec<D>> gb_;            // sum_b rho0 V_b grad W_ib
@@ -474,7 +481,6 @@ private:
     float last_dt_ = 0.0f;              // dt of the last step (s), for the density warm start
     bool last_remainder_ = false;       // the last step was a remainder step (kRemainderStep, pressure_solver.h)
     bool converged_ = true;             // the last solve() met its tolerance
-    bool started_ = false;              // the first step was taken (ConvergenceDtLimit::soft_start before it)
     ConvergenceDtLimit dt_limit_;       // shortens the steps after solves that did not converge
 };
 

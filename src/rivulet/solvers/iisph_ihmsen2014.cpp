@@ -14,7 +14,8 @@
 // incompressible and viscous fluids", IEEE TVCG 23(3), 1193-1206, as pcisph_solenthaler2009.cpp arranges it;
 // both parts are solved by the paper's relaxed Jacobi on the same a_ii / d_ii / d_ij operator.
 //
-// Per step (dt chosen first from the CFL condition on particle speed, dt <= cfl h / v_max; see allowed_dt;
+// Per step (dt chosen first from the CFL condition dt <= cfl h / max(v_max, sqrt(|g| H)); see allowed_dt and
+// hydrostatic_speed; the steady pressure starts hydrostatic, hydrostatic_start.h;
 // dt_free: the step the CFL and common limits allow, dt < dt_free only for a step shortened to land on an
 // output time, below):
 //   rho_i      = sum_j m W_ij + sum_b psi_b W_ib
@@ -66,7 +67,8 @@
 // Steps shortened to land on an output time (`rivulet run --every`, Simulation::advance_to, the web page's
 // frames) correct only dt / dt_free of the present density error, and after a remainder step (one shorter
 // than kRemainderStep, pressure_solver.h, times the allowed step min(dt_free, the convergence limit)) the
-// next step's steady warm start is scaled by min(1, dt_last / dt), as DFSPH and PCISPH do. The paper's step
+// increment it added to the steady pressure is scaled by min(1, dt_last / dt) in the next step's warm start
+// (the steady load it started from is kept), as DFSPH and PCISPH do. The paper's step
 // removes the whole present error in any dt, with a pressure ~ 1/dt^2 and a velocity of the error's
 // displacement over dt; that pressure, warm-starting the next, full-length step, is then applied over a step
 // up to hundreds of times longer.
@@ -109,7 +111,8 @@ constexpr double kSteadyTolerance = 0.1;
 template <int D>
 class Iisph final : public PressureSolver<D> {
 public:
-    explicit Iisph(World<D>& w) : steady_(w.add_attribute("iisph.steady_pressure")) {
+    explicit Iisph(World<D>& w)
+        : steady_(w.add_attribute("iisph.steady_pressure")), steady_start_(w.add_attribute("iisph.steady_start")) {
         // Neighbours (self excluded) of a particle in a full rest lattice at the scene spacing, for the
         // free-surface test of the steady solve (as PCISPH and DFSPH).
         int full = 0;
@@ -118,12 +121,13 @@ public:
     }
 
     StepResult step(World<D>& w, double dt_cap) override {
-        double dt = 0.0;
+        double dt = 0.0, dt_free = 0.0;  // dt_free: the step the CFL condition allows (dt may be shorter)
         StepResult early;
         // dt: the CFL step, shortened after solves that did not converge (convergence_dt.h) and to land on an
         // output time (dt_cap); the density correction is scaled by dt over the CFL step (below).
-        if (!begin_projection_step(w, neighbors_, dt_limit_.limit(), dt_cap, dt, this->report_, early)) return early;
-        const double dt_free = allowed_dt(w, 0.0);  // the step the CFL condition allows (dt may be shorter)
+        if (!begin_projection_step(w, neighbors_, dt_limit_.limit(), dt_cap, dt, dt_free, this->report_, early,
+                                   w.attribute(steady_)))
+            return early;
 
         // Per-particle arrays for all fluid particles (owned and ghosts), passes over the owned ones.
         const size_t total = w.fluid.size(), n = w.owned_count();
@@ -147,9 +151,11 @@ public:
         const std::vector<float>& rho = w.fluid.rho;
         const std::vector<float>& volume = w.boundary.volume;
         std::vector<float>& steady = w.attribute(steady_);
+        std::vector<float>& steady_start = w.attribute(steady_start_);
         std::vector<float>& p = w.fluid.p;
-        // Warm start of the steady pressure: in full, or at most last dt / this dt after a remainder step, one
-        // shortened to under half the allowed step to land on an output time (see the header comment).
+        // Warm start of the steady pressure: in full, or with the last step's increment scaled by at most last
+        // dt / this dt after a remainder step, one shortened to under half the allowed step to land on an
+        // output time (see the header comment).
         const float warm_scale = last_dt_ > 0.0f && last_remainder_ ? std::min(1.0f, last_dt_ / fdt) : 1.0f;
         last_remainder_ = dt < kRemainderStep * std::min(dt_free, dt_limit_.limit());
         // Share of the present density error rho_i - rho0 this step corrects: dt / dt_free (a step shortened
@@ -188,7 +194,8 @@ public:
                 surface_[i] = neighbors_.count(i) < min_neighbors_ ? 1 : 0;
                 // 1. steady pressure: rho_adv = rho0 + dt Drho (the predicted change only), free surface held at 0.
                 b_[i] = -drift_[i];
-                p[i] = surface_[i] ? 0.0f : warm_scale * steady[i];
+                p[i] = surface_[i] ? 0.0f : steady_start[i] + warm_scale * (steady[i] - steady_start[i]);
+                steady_start[i] = p[i];
             }
         });
         exchange_ghosts(w.halo(), p);
@@ -339,6 +346,7 @@ private:
     }
 
     size_t steady_;             // World attribute: the steady pressure p_s of the last step (Pa), for the warm start
+    size_t steady_start_;       // World attribute: p_s's warm start in the last step (Pa)
     uint32_t min_neighbors_ = 0;  // fewer neighbours (fluid + boundary) than this: free surface, p_s = 0
     float last_dt_ = 0.0f;      // the last step (s), 0 before the first
     bool last_remainder_ = false;  // the last step was a remainder step (kRemainderStep, pressure_solver.h)

@@ -15,6 +15,7 @@
 #include <utility>
 #include <vector>
 
+#include "solvers/hydrostatic_start.h"
 #include "solvers/pressure_solver.h"
 #include "world.h"
 
@@ -75,13 +76,15 @@ private:
 };
 
 /// The common start of a projection solver's step: re-sort, neighbour lists and density, the blow-up check,
-/// the non-pressure accelerations and dt (the CFL condition on particle speed, at most `limit` (s), evened out
+/// the non-pressure accelerations and dt (the CFL condition, at most `limit` (s), evened out
 /// to land on dt_cap (s) from now: landing_dt, pressure_solver.h). Returns
 /// false with `early` set when the step ends there (a blow-up, reported with the mean compression in
-/// `report`, or dt below solver.dt_min).
+/// `report`, or dt below solver.dt_min). The CFL condition includes the speed of `steady_pressure` (Pa, the
+/// solver's warm-started part: steady_pressure_speed), which on a run's first step starts hydrostatic, as
+/// does the fluid pressure (hydrostatic_start.h). `dt_free` (s) is the step the CFL condition allows.
 template <int D>
-bool begin_projection_step(World<D>& w, NeighborList<D>& list, double limit, double dt_cap, double& dt, SolverReport& report,
-                           StepResult& early) {
+bool begin_projection_step(World<D>& w, NeighborList<D>& list, double limit, double dt_cap, double& dt, double& dt_free,
+                           SolverReport& report, StepResult& early, std::vector<float>& steady_pressure) {
     w.sort_particles();
     list.build(w);
     double avg = 0.0;
@@ -92,7 +95,12 @@ bool begin_projection_step(World<D>& w, NeighborList<D>& list, double limit, dou
         return false;
     }
     w.compute_non_pressure_accelerations();
-    dt = landing_dt(std::min(allowed_dt(w, 0.0), limit), dt_cap);
+    if (w.steps == 0) {
+        hydrostatic_start_pressure(w);
+        std::copy(w.fluid.p.begin(), w.fluid.p.begin() + static_cast<std::ptrdiff_t>(w.owned_count()), steady_pressure.begin());
+    }
+    dt_free = allowed_dt(w, 0.0, hydrostatic_speed(w));
+    dt = landing_dt(std::min(dt_free, limit), dt_cap);
     if (dt < w.def.solver.dt_min) {
         early = integrate_step(w, dt);  // reports the too-short step
         return false;

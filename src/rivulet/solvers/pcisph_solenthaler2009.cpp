@@ -4,8 +4,9 @@
 // divergence-free / constant-density split of J. Bender and D. Koschier (2017), "Divergence-free SPH for
 // incompressible and viscous fluids", IEEE TVCG 23(3), 1193-1206 (as dfsph_bender2015.cpp arranges it).
 //
-// Per step (dt chosen first from the CFL condition on particle speed, dt <= cfl h / v_max, and the common
-// force limit; see allowed_dt; dt_free is that step before the cap dt_cap):
+// Per step (dt chosen first from the CFL condition dt <= cfl h / max(v_max, sqrt(|g| H)) and the common
+// force limit; see allowed_dt and hydrostatic_speed; dt_free is that step before the cap dt_cap; the steady
+// pressure starts hydrostatic, hydrostatic_start.h):
 //   rho_i      = sum_j m W_ij + sum_b psi_b W_ib,  psi_b = rho0 V_b      (Akinci et al. 2012 boundary)
 //   a_i^np     = g + viscosity                                         (World::compute_non_pressure_accelerations)
 //                - sum_b V_b (p_b - p_i) / rho0 grad W_ib,  p_b - p_i = max(0, rho0 g . (x_b - x_i))
@@ -52,9 +53,9 @@
 //    last step's pressure), is added to the mirrored wall pressure, as DFSPH does: without it the floor's
 //    mirrored push under-supports the column. The term is a constant force per step, so it goes in a^np.
 //  - Steps shorter than the CFL step (ones that land on an output time) correct only dt / dt_free of the
-//    present density error, and after a remainder step (kRemainderStep, pressure_solver.h) the steady warm
-//    start is scaled by min(1, dt_last / dt) (it carries the ~1/dt removal of the last step's divergence
-//    besides the steady load), as DFSPH does. Only after a remainder step: the even landing steps
+//    present density error, and after a remainder step (kRemainderStep, pressure_solver.h) that step's
+//    increment of the steady pressure is scaled by min(1, dt_last / dt) in the warm start (it carries the
+//    ~1/dt removal of the last step's divergence; the steady load it started from is kept), as DFSPH does. Only after a remainder step: the even landing steps
 //    (landing_dt) and the convergence limit's growth steps would each lose a share of the steady pressure.
 //  - The present error is capped at 1% of rho0 per step (start_density(), pressure_solver.h, as DFSPH): a
 //    block starting 11% compressed (pressure_wave_2d) is relaxed over several steps instead of blowing up
@@ -103,15 +104,17 @@ double prototype_gradient_sum(const World<D>& w, int& full) {
 template <int D>
 class Pcisph final : public PressureSolver<D> {
 public:
-    explicit Pcisph(World<D>& w) : steady_(w.add_attribute("pcisph.steady_pressure")) {}
+    explicit Pcisph(World<D>& w)
+        : steady_(w.add_attribute("pcisph.steady_pressure")), steady_start_(w.add_attribute("pcisph.steady_start")) {}
 
     StepResult step(World<D>& w, double dt_cap) override {
-        double dt = 0.0;
+        double dt = 0.0, dt_free = 0.0;  // dt_free: the step the CFL condition allows (dt may be shorter)
         StepResult early;
         // dt: the CFL step, shortened after solves that did not converge (convergence_dt.h) and to land on an
         // output time (dt_cap); the density correction is scaled by dt over the CFL step (below).
-        if (!begin_projection_step(w, neighbors_, dt_limit_.limit(), dt_cap, dt, this->report_, early)) return early;
-        const double dt_free = allowed_dt(w, 0.0);  // the step the CFL condition allows (dt may be shorter)
+        if (!begin_projection_step(w, neighbors_, dt_limit_.limit(), dt_cap, dt, dt_free, this->report_, early,
+                                   w.attribute(steady_)))
+            return early;
 
         // Per-particle arrays for all fluid particles (owned and ghosts), passes over the owned ones.
         const size_t total = w.fluid.size(), n = w.owned_count();
@@ -134,8 +137,10 @@ public:
         const std::vector<float>& rho = w.fluid.rho;
         std::vector<float>& p = w.fluid.p;
         std::vector<float>& steady = w.attribute(steady_);
-        // Warm start of the steady pressure, in full, or at most last dt / this dt after a remainder step, one
-        // shortened to under half the allowed step to land on an output time (see the header comment).
+        std::vector<float>& steady_start = w.attribute(steady_start_);
+        // Warm start of the steady pressure, in full, or with the last step's increment scaled by at most
+        // last dt / this dt after a remainder step, one shortened to under half the allowed step to land on an
+        // output time (see the header comment).
         const float warm = last_dt_ > 0.0f && last_landed_ ? std::min(last_dt_ / fdt, 1.0f) : 1.0f;
         last_landed_ = dt < kRemainderStep * std::min(dt_free, dt_limit_.limit());
         // Share of the present density error rho_i - rho0 this step corrects: dt / dt_free (see the header).
@@ -158,7 +163,9 @@ public:
                 a_np_[i] = a[i] - hydro * (1.0f / rho0);
                 boundary_grad_[i] = bg;
                 surface_[i] = neighbors_.count(i) < min_neighbors ? 1 : 0;
-                steady[i] = surface_[i] ? 0.0f : warm * steady[i];
+                const float warmed = steady_start[i] + warm * (steady[i] - steady_start[i]);
+                steady[i] = surface_[i] ? 0.0f : warmed;
+                steady_start[i] = steady[i];
                 p[i] = steady[i];
             }
         });
@@ -270,7 +277,8 @@ public:
     }
 
 private:
-    size_t steady_;  // World attribute: the steady pressure p_s of the last step (Pa), for the warm start
+    size_t steady_;        // World attribute: the steady pressure p_s of the last step (Pa), for the warm start
+    size_t steady_start_;  // World attribute: p_s's warm start in the last step (Pa)
     NeighborList<D> neighbors_;
     std::vector<Vec<D>> a_np_, v_pred_, boundary_grad_;  // boundary_grad_ = sum_b V_b grad W_ib
     std::vector<uint8_t> surface_;                      // 1: deficient neighbourhood (free surface)

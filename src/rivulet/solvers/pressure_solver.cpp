@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 
 #include "parallel/communicator.h"
 
@@ -76,9 +77,9 @@ std::string blowup_cause(const World<D>& world, double maximum) {
 
 // allowed_dt() for the largest speed and acceleration.
 template <int D>
-double dt_for(const World<D>& world, double signal_speed, float vmax, float amax) {
+double dt_for(const World<D>& world, double signal_speed, double pressure_speed, float vmax, float amax) {
     double dt = world.common_dt_limit(amax);
-    const double speed = signal_speed + vmax;
+    const double speed = std::max(signal_speed + vmax, pressure_speed);
     if (speed > 0.0) dt = std::min(dt, world.def.solver.cfl * world.c.h / speed);
     return dt;
 }
@@ -93,15 +94,47 @@ std::string density_blowup(const World<D>& world, double& average) {
 }
 
 template <int D>
-double allowed_dt(const World<D>& world, double signal_speed) {
+double allowed_dt(const World<D>& world, double signal_speed, double pressure_speed) {
     float vmax = 0.0f, amax = 0.0f;
     world.max_speed_and_acceleration(vmax, amax);
-    return dt_for(world, signal_speed, vmax, amax);
+    return dt_for(world, signal_speed, pressure_speed, vmax, amax);
 }
 
 template <int D>
-std::string density_blowup_and_allowed_dt(const World<D>& world, double signal_speed, double& average, double& dt,
-                                          double& largest) {
+double hydrostatic_speed(const World<D>& world) {
+    const float g = length(world.c.gravity);
+    if (!(g > 0.0f)) return 0.0;
+    const Vec<D> up = world.c.gravity * (-1.0f / g);
+    struct Range {
+        float lo = std::numeric_limits<float>::max(), hi = std::numeric_limits<float>::lowest();
+    };
+    const size_t n = world.owned_count();
+    std::vector<Range> part(chunk_count(n, kGrain));
+    parallel_for(*world.jobs, n, kGrain, [&](size_t b, size_t e) {
+        Range r;
+        for (size_t i = b; i < e; ++i) {
+            const float height = dot(up, world.fluid.x[i]);
+            r.lo = std::min(r.lo, height);
+            r.hi = std::max(r.hi, height);
+        }
+        part[b / kGrain] = r;
+    });
+    Range all;
+    for (const Range& r : part) {
+        all.lo = std::min(all.lo, r.lo);
+        all.hi = std::max(all.hi, r.hi);
+    }
+    double lo = all.lo, hi = all.hi;
+    if (world.comm) {
+        lo = global_min(*world.comm, lo);
+        hi = global_max(*world.comm, hi);
+    }
+    return hi > lo ? std::sqrt(static_cast<double>(g) * (hi - lo)) : 0.0;
+}
+
+template <int D>
+std::string density_blowup_and_allowed_dt(const World<D>& world, double signal_speed, double pressure_speed, double& average,
+                                          double& dt, double& largest) {
     // density_error() and World::max_speed_and_acceleration() per chunk, combined in the same order.
     struct Partial {
         double sum = 0.0, max = 0.0;
@@ -140,7 +173,7 @@ std::string density_blowup_and_allowed_dt(const World<D>& world, double signal_s
     }
     average = count > 0.0 ? all.sum / count : 0.0;
     largest = all.max;
-    dt = dt_for(world, signal_speed, std::sqrt(all.v2), std::sqrt(all.a2));
+    dt = dt_for(world, signal_speed, pressure_speed, std::sqrt(all.v2), std::sqrt(all.a2));
     return blowup_cause(world, all.max);
 }
 
@@ -197,10 +230,12 @@ template void density_error<2>(const World<2>&, double&, double&);
 template void density_error<3>(const World<3>&, double&, double&);
 template StepResult advance_clock<2>(World<2>&, double);
 template StepResult advance_clock<3>(World<3>&, double);
-template double allowed_dt<2>(const World<2>&, double);
-template double allowed_dt<3>(const World<3>&, double);
-template std::string density_blowup_and_allowed_dt<2>(const World<2>&, double, double&, double&, double&);
-template std::string density_blowup_and_allowed_dt<3>(const World<3>&, double, double&, double&, double&);
+template double allowed_dt<2>(const World<2>&, double, double);
+template double hydrostatic_speed<2>(const World<2>&);
+template double hydrostatic_speed<3>(const World<3>&);
+template double allowed_dt<3>(const World<3>&, double, double);
+template std::string density_blowup_and_allowed_dt<2>(const World<2>&, double, double, double&, double&, double&);
+template std::string density_blowup_and_allowed_dt<3>(const World<3>&, double, double, double&, double&, double&);
 template StepResult integrate_step<2>(World<2>&, double);
 template StepResult integrate_step<3>(World<3>&, double);
 template StepResult finish_step<2>(World<2>&, double, double);

@@ -153,16 +153,26 @@ StepResult integrate_step(World<D>& world, double dt);
 template <int D>
 StepResult advance_clock(World<D>& world, double dt);
 
-/// The time step the CFL and common conditions allow for the current accelerations (s).
+/// The time step the CFL and common conditions allow for the current accelerations (s):
+/// dt <= cfl h / max(signal_speed + v_max, pressure_speed), pressure_speed (m/s) from hydrostatic_speed().
 template <int D>
-double allowed_dt(const World<D>& world, double signal_speed);
+double allowed_dt(const World<D>& world, double signal_speed, double pressure_speed = 0.0);
 
-/// density_blowup() and allowed_dt() in one parallel pass (for a step that checks the density after the
+/// sqrt(|g| H) (m/s), H the fluid's extent along gravity (highest minus lowest particle, over all ranks): the
+/// speed of the hydrostatic pressure rho0 |g| H, an upper bound of a liquid's pressure at rest; with the
+/// dynamic part rho v^2 / 2 (Bernoulli), whose speed is below v_max, it bounds the pressure of a free-surface
+/// flow. The projection solvers make density and divergence implicit, not the particle-scale modes they do
+/// not see, on which the pressure acts explicitly with a stiffness ~ p / (rho h^2): their stable step is
+/// ~ h over this speed (docs/solvers.md, Time stepping). 0 without gravity.
+template <int D>
+double hydrostatic_speed(const World<D>& world);
+
+/// density_blowup() and allowed_dt(world, signal_speed, pressure_speed) in one parallel pass (for a step that checks the density after the
 /// non-pressure accelerations): returns the blow-up cause or "", the mean compression in `average` and the
 /// allowed time step in `dt` (s), the same values as the two calls, and the largest single compression
 /// max(rho_i / rho0 - 1, 0) in `largest`.
 template <int D>
-std::string density_blowup_and_allowed_dt(const World<D>& world, double signal_speed, double& average, double& dt,
-                                          double& largest);
+std::string density_blowup_and_allowed_dt(const World<D>& world, double signal_speed, double pressure_speed, double& average,
+                                          double& dt, double& largest);
 
 }  // namespace rivulet
