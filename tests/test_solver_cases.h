@@ -509,8 +509,8 @@ inline void tiny_step_case(const std::string& solver) {
 /// 997-1000 kg/m^3 for the passing solvers), and the failure it catches is a tank that stays expanded
 /// (a DFSPH whose expanded regions never recompress: 948-958 kg/m^3, 0.64 and 0.73 m/s). The solvers' test
 /// files give their measured largest speeds. The variants run at the default solver.max_divergence_error
-/// (1e-3) but one: 3.98 mm (a 1 mm gap at the right wall) at the shipped scene's 1e-4, where a DFSPH solve
-/// that does not stop on a diverging residual blows up at t = 0.0135 s.
+/// (1e-3) but one: 3.98 mm (a 1 mm gap at the right wall) at the shipped scene's 1e-4, where DFSPH's
+/// divergence solve once diverged and blew the tank up at t = 0.0135 s.
 /// Run for DFSPH, PCISPH and IISPH; PBF (0.104 m/s, shipped variant) passes too
 /// but takes 108 s (2 threads, loaded machine): its step costs ~60 iterations here.
 inline void deep_tank_case(const std::string& solver) {

@@ -29,7 +29,7 @@
 // - Both solves are a projected, relaxed Jacobi iteration on the signed residual (kappa >= 0), stopped on
 //   the complementarity residual (|s| where kappa > 0, max(s, 0) where kappa = 0), so that a region a warm
 //   start pushed apart is pulled back; increments that reverse the last one are damped (kReversalDamping),
-//   expanded particles may recompress (kExpansionRecovery) and diverging solves stop (kDivergenceStop).
+//   and expanded particles may recompress (kExpansionRecovery).
 // - Walls are Akinci et al. (2012) particles whose pressure is the fluid particle's mirrored, plus the
 //   hydrostatic part p_b - p_i = rho0 g . (x_b - x_i), bounded below by -p_i (p_b >= 0), applied in step 2.
 // - Both solves are accelerated by Chebyshev weights (Wang 2015, chebyshev_wang2015.h), restarted when a
@@ -67,10 +67,6 @@ constexpr float kRelaxation = 0.7f;
 // value every iteration. Halving reversing increments gives such a mode the factor 1 - omega lambda / 2
 // (convergent for omega lambda < 4) and leaves the others alone.
 constexpr float kReversalDamping = 0.5f;
-// A solve whose mean residual has grown past this factor times the lowest it reached is diverging and stops
-// unconverged (solver.adaptive_dt then shortens the next steps): where particles are disordered at a wall
-// the system can have modes that even the reversal damping does not hold.
-constexpr double kDivergenceStop = 2.0;
 // Factor on the density solver's half warm start for a particle with wall neighbours (g_b != 0). Its kappa
 // is the last step's position correction, and at a wall it pushes the particle alone (no partner takes the
 // opposite push): re-applied after the particle was already pushed back, it is a push one step late that
@@ -396,7 +392,6 @@ private:
         };
         error = evaluate();
         const double first_residual = residual;
-        double lowest = residual;  // the lowest mean residual so far, for the divergence stop
         int it = 0;
         while (it < max_iterations && (it < min_iterations || residual > tolerance)) {
             apply(w, u, dt);
@@ -406,8 +401,6 @@ private:
             // the ramp again).
             if (cheb_.omega() != 1.0f && residual > first_residual) cheb_.restart();
             ++it;
-            if (residual > kDivergenceStop * lowest) break;  // diverging (kDivergenceStop)
-            lowest = std::min(lowest, residual);
         }
         converged_ = residual <= tolerance;
         return it;
