@@ -78,14 +78,11 @@ void check_distributed(const SimulationDef& def, const Communicator* comm) {
     if (!comm || comm->size() <= 1) return;
     const std::string ranks =
         " (this run has " + std::to_string(comm->size()) +
-        " ranks; dfsph, iisph, pbf, pcisph, and wcsph with summation density, are)";
+        " ranks; dfsph, iisph, pbf, pcisph and wcsph are)";
     if (def.solver.name != "wcsph" && def.solver.name != "dfsph" && def.solver.name != "iisph" && def.solver.name != "pcisph" &&
         def.solver.name != "pbf")
         throw SetupError("solver.name \"" + def.solver.name + "\" is not yet distributed: under mpirun -np N > 1 use "
                          "--set solver.name=dfsph, iisph, pbf, pcisph or wcsph" + ranks);
-    if (def.solver.name == "wcsph" && def.fluid.density_diffusion > 0.0)
-        throw SetupError("fluid.density_diffusion = " + std::to_string(def.fluid.density_diffusion) +
-                         " (continuity density) is not yet distributed: use 0, summation density" + ranks);
     if (def.fluid.surface_tension > 0.0)
         throw SetupError("fluid.surface_tension is not yet distributed: use 0" + ranks);
 }

@@ -190,11 +190,13 @@ Differences compare_states(const std::vector<char>& records, const Simulation& r
     return out;
 }
 
-// WCSPH over its first 50 steps on all ranks against the same run in one process (on every rank), by id.
-void expect_wcsph_follows_single_process(const char* name, double spacing) {
+// WCSPH over its first 50 steps on all ranks against the same run in one process (on every rank), by id,
+// with summation density or (density_diffusion > 0) continuity density and delta-SPH diffusion.
+void expect_wcsph_follows_single_process(const char* name, double spacing, double density_diffusion = 0.0) {
     MpiCommunicator comm;
     SerialJobSystem jobs;
-    const SimulationDef def = scene(name, spacing);
+    SimulationDef def = scene(name, spacing);
+    def.fluid.density_diffusion = density_diffusion;
     Simulation distributed(def, &jobs, &comm), single(def, &jobs);
     for (int s = 0; s < 50; ++s) {
         ASSERT_TRUE(distributed.step().ok);
@@ -216,8 +218,8 @@ void expect_wcsph_follows_single_process(const char* name, double spacing) {
     EXPECT_LT(diff.dx, 1e-4 * spacing) << "largest position difference (m)";
     EXPECT_LT(diff.dv, 1e-4 * c0) << "largest velocity difference (m/s)";
     EXPECT_LT(diff.drho, 1e-4 * rho0) << "largest density difference (kg/m^3)";
-    std::printf("%d ranks, %s after 50 steps: |dx| %.3g m, |dv| %.3g m/s, |drho| %.3g kg/m^3\n", comm.size(), name,
-                diff.dx, diff.dv, diff.drho);
+    std::printf("%d ranks, %s (delta %.2g) after 50 steps: |dx| %.3g m, |dv| %.3g m/s, |drho| %.3g kg/m^3\n",
+                comm.size(), name, density_diffusion, diff.dx, diff.dv, diff.drho);
 }
 
 TEST(Distributed, Wcsph2DDamBreakFollowsTheSingleProcessRunFor50Steps) {
@@ -225,6 +227,12 @@ TEST(Distributed, Wcsph2DDamBreakFollowsTheSingleProcessRunFor50Steps) {
 }
 TEST(Distributed, Wcsph3DDamBreakFollowsTheSingleProcessRunFor50Steps) {
     expect_wcsph_follows_single_process("dam_break_3d", 0.03);
+}
+TEST(Distributed, WcsphContinuityDensity2DFollowsTheSingleProcessRunFor50Steps) {
+    expect_wcsph_follows_single_process("dam_break_2d", 0.004, 0.1);
+}
+TEST(Distributed, WcsphContinuityDensity3DFollowsTheSingleProcessRunFor50Steps) {
+    expect_wcsph_follows_single_process("dam_break_3d", 0.03, 0.1);
 }
 
 // An iterative solver (DFSPH, PCISPH, IISPH, PBF) over its first `steps` steps on all ranks against the same run

@@ -33,6 +33,7 @@
 #include <cmath>
 #include <vector>
 
+#include "parallel/halo.h"
 #include "solvers/hydrostatic_start.h"
 #include "solvers/pressure_solver.h"
 #include "world.h"
@@ -45,7 +46,7 @@ namespace rivulet {
 /// alone). Needs the neighbour lists of World::compute_density() for the present positions.
 template <int D>
 void continuity_density_rate(const World<D>& w, const std::vector<Vec<D>>& u, float delta, std::vector<float>& rate) {
-    const size_t n = w.fluid.size();
+    const size_t n = w.owned_count();
     rate.resize(n);
     const float m = w.c.mass, rho0 = w.c.rest_density, h = w.c.h, c0 = w.c.eos.speed_of_sound;
     const float diffusion = 2.0f * delta * h * c0;
@@ -107,10 +108,10 @@ public:
     /// velocity v + dt a (+ XSPH) of kick_drift), then integrate_step; the density and the pressure are
     /// updated only when the step succeeds, so a failed step keeps the last good state.
     StepResult integrate(World<D>& w, double dt, float delta) {
-        const size_t n = w.fluid.size();
-        drift_.resize(n);
+        const size_t n = w.owned_count();
+        drift_.resize(w.fluid.size());
         const float step = static_cast<float>(dt);
-        const bool xsph = w.c.xsph > 0.0f && w.xsph_dv.size() == n;
+        const bool xsph = w.c.xsph > 0.0f && w.xsph_dv.size() >= n;
         parallel_for(*w.jobs, n, 4 * kGrain, [&](size_t b, size_t e) {
             for (size_t i = b; i < e; ++i) {
                 Vec<D> ui = w.fluid.v[i] + w.fluid.a[i] * step;  // kick_drift's expression
@@ -118,6 +119,7 @@ public:
                 drift_[i] = ui;
             }
         });
+        exchange_ghosts(w.halo(), drift_);  // the neighbours' drift velocities, from the ranks that own them
         continuity_density_rate(w, drift_, delta, rate_);
         const StepResult r = integrate_step(w, dt);
         if (!r.ok) return r;
