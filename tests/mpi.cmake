@@ -22,6 +22,11 @@ if(RIVULET_MPI)
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mpi/probes_csv.sh "${MPIRUN_EXECUTABLE} --allow-run-as-root --oversubscribe" $<TARGET_FILE:rivulet_cli>
                    ${CMAKE_CURRENT_SOURCE_DIR}/mpi/compare_probes.py ${CMAKE_CURRENT_BINARY_DIR}/mpi_probes)
   set_tests_properties(mpi.cli.probes PROPERTIES TIMEOUT 120 PROCESSORS 2)
+  # rivulet bench on two ranks against one process: one report, the whole particle count, the same steps.
+  add_test(NAME mpi.cli.bench
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mpi/bench_json.sh "${MPIRUN_EXECUTABLE} --allow-run-as-root --oversubscribe" $<TARGET_FILE:rivulet_cli>
+                   ${CMAKE_CURRENT_BINARY_DIR}/mpi_bench)
+  set_tests_properties(mpi.cli.bench PROPERTIES TIMEOUT 120 PROCESSORS 2)
   # A checkpoint of a run on two ranks resumed on two ranks and in one process.
   add_test(NAME mpi.cli.checkpoint
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mpi/checkpoint_resume.sh "${MPIRUN_EXECUTABLE} --allow-run-as-root --oversubscribe" $<TARGET_FILE:rivulet_cli>

@@ -1,4 +1,5 @@
-// `rivulet bench`: time N steps of a scene after a warm-up (no output files).
+// `rivulet bench`: time N steps of a scene after a warm-up (no output files). Under mpirun every rank steps
+// its subdomain; the wall time is the slowest rank's, and the communication its mean over the ranks.
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -7,12 +8,14 @@
 
 #include "cli/commands.h"
 #include "cli/progress.h"
+#include "parallel/communicator.h"
 #include "scene/scene.h"
 #include "simulation.h"
 
 namespace rivulet::cli {
 
-int bench_command(const BenchArgs& args) {
+int bench_command(const BenchArgs& args, Communicator* comm) {
+    if (comm && comm->size() <= 1) comm = nullptr;  // one rank: the benchmark in one process
     SimulationDef def;
     std::string path;
     try {
@@ -25,7 +28,7 @@ int bench_command(const BenchArgs& args) {
     std::unique_ptr<JobSystem> jobs = make_job_system(args.threads);
     std::unique_ptr<Simulation> sim;
     try {
-        sim = std::make_unique<Simulation>(def, jobs.get());
+        sim = std::make_unique<Simulation>(def, jobs.get(), comm);
     } catch (const SetupError& e) {
         std::fprintf(stderr, "rivulet: %s: %s\n", path.c_str(), e.what());
         return kExitBadInput;
@@ -56,20 +59,33 @@ int bench_command(const BenchArgs& args) {
     }
     const double t_start = sim->time();
     timing = true;
+    if (comm) global_sum(*comm, 0.0);  // every rank starts the clock together
+    const double comm_start = comm ? comm->seconds : 0.0;
     const auto t0 = std::chrono::steady_clock::now();
     if (!run_steps(args.steps)) return kExitBlowUp;
-    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    // The communication time of the timed steps, per rank, before the reductions below add their own.
+    double communication = comm ? comm->seconds - comm_start : 0.0;
     const Stats stats = sim->stats();
+    double memory = static_cast<double>(sim->memory_bytes());
+    if (comm) {
+        wall = global_max(*comm, wall);
+        communication = global_sum(*comm, communication) / comm->size();
+        memory = global_sum(*comm, memory);
+    }
 
-    const double particles = static_cast<double>(sim->fluid_count());
+    const double particles = static_cast<double>(sim->total_fluid_count());
     const double particle_steps = particles * args.steps;
     const double rate = wall > 0 ? particle_steps / wall : 0.0;
     const double ns = particle_steps > 0 ? 1e9 * wall / particle_steps : 0.0;
     std::printf("scene            %s\n", scene_name(path).c_str());
     std::printf("solver           %s\n", def.solver.name.c_str());
     std::printf("dimension        %d\n", def.dimension);
-    std::printf("particles        %s fluid, %s boundary\n", grouped(sim->fluid_count()).c_str(),
+    std::printf("particles        %s fluid, %s boundary\n", grouped(sim->total_fluid_count()).c_str(),
                 grouped(sim->boundary_count()).c_str());
+    if (comm)
+        std::printf("ranks            %d (communication %.3f ms/step, mean over the ranks)\n", comm->size(),
+                    1e3 * communication / std::max(1, args.steps));
     std::printf("threads          %d\n", jobs->thread_count());
     std::printf("steps            %d after %d warm-up steps (t = %.4g s to %.4g s)\n", args.steps, warmup_steps, t_start,
                 sim->time());
@@ -84,11 +100,13 @@ int bench_command(const BenchArgs& args) {
     if (iterations > 0 || divergence_iterations > 0)
         std::printf("iterations/step  %.2f pressure, %.2f divergence\n", it_avg, div_avg);
     std::printf("density error    %.3g%% average at the end\n", 100.0 * stats.density_error_avg);
-    std::printf("memory           %.1f MiB\n", static_cast<double>(sim->memory_bytes()) / (1024.0 * 1024.0));
+    std::printf("memory           %.1f MiB%s\n", memory / (1024.0 * 1024.0), comm ? " (all ranks)" : "");
     if (args.json) {
         nlohmann::ordered_json j;
         j["scene"] = scene_name(path);
-        j["particles"] = sim->fluid_count();
+        j["particles"] = sim->total_fluid_count();
+        j["ranks"] = comm ? comm->size() : 1;
+        j["communication_ms_per_step"] = 1e3 * communication / std::max(1, args.steps);
         j["boundary_particles"] = sim->boundary_count();
         j["steps"] = args.steps;
         j["warmup"] = warmup_steps;
@@ -100,7 +118,7 @@ int bench_command(const BenchArgs& args) {
         j["solver"] = def.solver.name;
         j["threads"] = jobs->thread_count();
         j["dimension"] = def.dimension;
-        j["memory_bytes"] = sim->memory_bytes();
+        j["memory_bytes"] = static_cast<uint64_t>(memory);
         j["ms_per_step"] = 1e3 * wall / std::max(1, args.steps);
         j["dt_avg"] = dt_avg;
         j["pressure_iterations_avg"] = it_avg;

@@ -51,7 +51,7 @@ int run_command(const RunArgs& args, Communicator* comm = nullptr);
 /// `rivulet resume`.
 int resume_command(const ResumeArgs& args, Communicator* comm = nullptr);
 /// `rivulet bench`.
-int bench_command(const BenchArgs& args);
+int bench_command(const BenchArgs& args, Communicator* comm);
 /// `rivulet scenes`.
 int scenes_command();
 /// `rivulet params [--json]`.

@@ -100,12 +100,7 @@ int main(int argc, char** argv) {
     try {
         if (app.got_subcommand("run")) return run_command(run, comm);
         if (app.got_subcommand("resume")) return resume_command(resume, comm);
-        if (distributed && app.got_subcommand("bench")) {
-            std::fprintf(stderr, "rivulet: bench is not yet distributed: under mpirun -np N > 1 only `rivulet run` "
-                         "and `rivulet resume` are\n");
-            return kExitBadInput;
-        }
-        if (app.got_subcommand("bench")) return bench_command(bench);
+        if (app.got_subcommand("bench")) return bench_command(bench, comm);
         if (app.got_subcommand("scenes")) return scenes_command();
         if (app.got_subcommand("params")) return params_command(params_json);
     } catch (const std::exception& e) {
