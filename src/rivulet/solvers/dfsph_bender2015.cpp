@@ -8,7 +8,8 @@
 //          g_f = sum_j m grad W_ij,  g_b = sum_b rho0 V_b grad W_ib
 //      (the 2 g_b: the walls push with the mirrored pressure, below; alpha is then the exact diagonal of the
 //      linearised density change).
-//   2. non-pressure accelerations a_i, dt from the CFL condition (particle speed and sqrt(|g| H), allowed_dt), v* = v + dt a.
+//   2. non-pressure accelerations a_i, dt from the CFL condition (particle speed and sqrt(|g| H),
+//      allowed_dt), v* = v + dt a.
 //   3. divergence-free solver (2017, Algorithm 2) on v*:
 //          Drho_i/Dt = sum_j m (v*_i - v*_j) . grad W_ij + sum_b rho0 V_b v*_i . grad W_ib,
 //          kappa^v_i += omega (1/dt) Drho_i/Dt alpha_i, projected to kappa^v_i >= 0
@@ -34,7 +35,8 @@
 //   hydrostatic part p_b - p_i = rho0 g . (x_b - x_i), bounded below by -p_i (p_b >= 0), applied in step 2.
 // - Both solves are accelerated by Chebyshev weights (Wang 2015, chebyshev_wang2015.h), restarted when a
 //   weighted iterate's residual exceeds the solve's first.
-// - A run's first step starts kappa^v from the hydrostatic pressure of its fluid blocks (hydrostatic_start.h).
+// - A run's first step starts kappa^v from the hydrostatic pressure of the fluid blocks whose sides lie on
+//   walls, and from zero elsewhere (hydrostatic_start.h).
 // kappa and kappa^v are per-particle attributes (World::add_attribute), so they follow the re-sort. The
 // displayed pressure is p_i = rho_i (kappa_i + kappa^v_i): kappa / rho is p / rho^2 of the SPH force.
 // solver.max_divergence_error is per step (mean Drho/Dt dt / rho0), as SPlisHSPlasH's maxErrorV.
@@ -98,14 +100,15 @@ public:
         std::vector<float>& kappa = w.attribute(kappa_);
         std::vector<float>& kappa_v = w.attribute(kappa_v_);
         if (w.steps == 0) {
-            // The steady pressure starts hydrostatic (hydrostatic_start.h); dt below already sees it.
+            // The steady pressure starts hydrostatic in walled blocks (hydrostatic_start.h).
             hydrostatic_start_pressure(w);
             parallel_for(*w.jobs, n, kGrain, [&](size_t b, size_t e) {
                 for (size_t i = b; i < e; ++i) kappa_v[i] = w.fluid.p[i] / w.fluid.rho[i];
             });
         }
         double avg = 0.0, dt_free = 0.0, largest = 0.0;
-        const std::string blew_up = density_blowup_and_allowed_dt(w, 0.0, hydrostatic_speed(w), avg, dt_free, largest);
+        const std::string blew_up =
+            density_blowup_and_allowed_dt(w, 0.0, hydrostatic_speed(w), avg, dt_free, largest);
         if (!blew_up.empty()) {
             return step_failure(w, blew_up);
         }
