@@ -37,7 +37,7 @@ TEST(Params, EveryFieldOfSimulationDefIsDeclaredOnce) {
         "solver.name",
         "solver.cfl", "solver.dt_min", "solver.dt_max", "solver.max_density_error",
         "solver.max_divergence_error", "solver.min_iterations", "solver.max_iterations",
-        "solver.blowup_density_error", "solver.cache_gradients", "solver.chebyshev_rho", "solver.adaptive_dt", "solver.pbf.vorticity_confinement", "start_time", "end_time", "output.interval", "output.format",
+        "solver.blowup_density_error", "solver.cache_gradients", "solver.chebyshev_rho", "solver.pressure_gradient", "solver.adaptive_dt", "solver.pbf.vorticity_confinement", "start_time", "end_time", "output.interval", "output.format",
         "max_particles"};
     std::set<std::string> declared;
     for (const ParamDecl& p : simulation_parameters()) {

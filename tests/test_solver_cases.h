@@ -21,6 +21,13 @@ namespace rivulet_solver_cases {
 
 using namespace rivulet_validation;
 
+/// Sets a case's solver: "name", or "name/G" for solver.name = name with solver.pressure_gradient = G.
+inline void set_solver(rivulet::SimulationDef& def, const std::string& solver) {
+    const size_t slash = solver.find('/');
+    def.solver.name = solver.substr(0, slash);
+    if (slash != std::string::npos) def.solver.pressure_gradient = solver.substr(slash + 1);
+}
+
 /// The hydrostatic tank: 0.2 m x 0.2 m of water in a 0.2 m x 0.3 m closed box, spacing 5 mm (40 x 40 =
 /// 1600 particles), artificial viscosity alpha = 0.1 as in the core's hydrostatic test.
 inline rivulet::SimulationDef hydrostatic_def(const std::string& solver) {
@@ -37,7 +44,7 @@ inline rivulet::SimulationDef hydrostatic_def(const std::string& solver) {
     def.fluid_blocks = {water};
     def.fluid.viscosity.model = "artificial";
     def.fluid.viscosity.alpha = 0.1;
-    def.solver.name = solver;
+    set_solver(def, solver);
     return def;
 }
 
@@ -57,8 +64,10 @@ inline void expect_no_leak(double max_penetration, double spacing, const std::st
 
 /// Hydrostatic tank: the average density error at rest stays within the tolerance the solver was given
 /// and, with check_pressure, the time-averaged layer pressure follows rho g (H - y) (the weight of the liquid
-/// above) within 2% of rho g H.
-inline void hydrostatic_case(const std::string& solver, double tolerance = 0.001, bool check_pressure = false) {
+/// above) within 2% of rho g H, at `support_ratio`; with slope_tolerance > 0 also the least-squares slope of
+/// the judged layers' pressure against height within that fraction of rho0 g.
+inline void hydrostatic_case(const std::string& solver, double tolerance = 0.001, bool check_pressure = false,
+                             double support_ratio = 2.5, double slope_tolerance = 0.0) {
     rivulet::SimulationDef def = hydrostatic_def(solver);
     def.solver.max_density_error = tolerance;  // 0.1%, the default
     // The pressure profile is judged at support radius 2.5 spacings, the core WCSPH hydrostatic validation's
@@ -68,7 +77,7 @@ inline void hydrostatic_case(const std::string& solver, double tolerance = 0.001
     // arrangement under-resolves the gradient (the floor-layer checkerboard of docs/solvers.md, Known gaps:
     // +5.8, -3.0, +4.6% of rho g H in DFSPH's first layers). The density-at-rest case (check_pressure false)
     // stays at the default support ratio 2, the one scenes use.
-    if (check_pressure) def.fluid.kernel.support_ratio = 2.5;
+    if (check_pressure) def.fluid.kernel.support_ratio = support_ratio;
     const double settle = 0.6, t_end = 1.0;  // s; settled to max speed ~0.05 m/s by 0.5 s
     rivulet::ThreadPoolJobSystem pool(2);
     rivulet::Simulation sim(def, &pool);
@@ -146,6 +155,7 @@ inline void hydrostatic_case(const std::string& solver, double tolerance = 0.001
     const double scale = weight_per_particle * above[0];
     double worst = 0.0;
     int judged = 0;
+    double sy = 0.0, sp = 0.0, syy = 0.0, syp = 0.0;  // least squares of the layers' p against y
     for (int b = 0; b <= top; ++b) {
         if (count[b] == 0) continue;
         const double y = sum_y[b] / count[b];
@@ -157,12 +167,22 @@ inline void hydrostatic_case(const std::string& solver, double tolerance = 0.001
                     solver.c_str(), y, p_sph, p_ref, 100.0 * (p_sph - p_ref) / scale, rho0 * kGravity * (H - y));
         worst = std::max(worst, std::abs(p_sph - p_ref));
         ++judged;
+        sy += y;
+        sp += p_sph;
+        syy += y * y;
+        syp += y * p_sph;
         EXPECT_LE(std::abs(p_sph - p_ref), 0.02 * scale) << "layer at y = " << y << " m: p = " << p_sph
                                                           << " Pa, weight of the liquid above = " << p_ref << " Pa";
     }
     std::printf("[%s hydrostatic] surface H = %.4f m, rho g H = %.2f Pa; worst layer pressure error %.2f%% of rho g H over %d layers\n",
                 solver.c_str(), H, scale, 100.0 * worst / scale, judged);
     EXPECT_GE(judged, 30);
+    const double slope = -(judged * syp - sy * sp) / (judged * syy - sy * sy) / (rho0 * kGravity) - 1.0;
+    std::printf("[%s hydrostatic] support ratio %.1f: layer pressure slope %+.2f%% off rho0 g\n", solver.c_str(),
+                support_ratio, 100.0 * slope);
+    if (slope_tolerance > 0.0) {
+        EXPECT_LE(std::abs(slope), slope_tolerance) << "pressure slope against rho0 g";
+    }
 }
 
 /// 2D dam break at a / 40 (3200 particles): the surge front within 10% of Martin & Moyce (1952) for T in
@@ -173,7 +193,7 @@ inline void dam_break_2d_case(const std::string& solver) {
     rivulet::SimulationDef def = dam_break_2d(a, 40, 0.4);
     def.fluid.viscosity.model = "artificial";
     def.fluid.viscosity.alpha = 0.02;
-    def.solver.name = solver;
+    set_solver(def, solver);
     const double spacing = def.particle_spacing;
     const std::vector<FrontPoint> experiment = read_martin_moyce();
     ASSERT_GE(experiment.size(), 10u) << "could not read martin_moyce_1952_front.csv";
@@ -242,7 +262,7 @@ inline rivulet::SimulationDef dam_break_3d_def(const std::string& solver) {
     def.description = "3D dam break, solver validation";
     def.fluid.viscosity.model = "artificial";
     def.fluid.viscosity.alpha = 0.02;
-    def.solver.name = solver;
+    set_solver(def, solver);
     return def;
 }
 
@@ -311,7 +331,7 @@ inline void energy_case(const std::string& solver) {
     def.fluid_blocks = {column};
     def.fluid.viscosity.model = "artificial";
     def.fluid.viscosity.alpha = 0.02;
-    def.solver.name = solver;
+    set_solver(def, solver);
     rivulet::ThreadPoolJobSystem pool(2);
     rivulet::Simulation sim(def, &pool);
     const double E0 = total_energy(sim.stats());
@@ -341,7 +361,7 @@ inline void energy_case(const std::string& solver) {
 inline void convergence_case(const std::string& solver) {
     const double a = 0.146;
     rivulet::SimulationDef def = dam_break_2d(a, 40, 0.4);
-    def.solver.name = solver;
+    set_solver(def, solver);
     const double tolerance = def.solver.max_density_error;
     const int limits[] = {1, 3, 9, 27, 81};
     std::vector<double> reached;
@@ -383,7 +403,7 @@ inline void obstacle_2d_case(const std::string& solver) {
     box.min = {2.2 * a, 0.0, 0.0};
     box.max = {2.5 * a, 0.3 * a, 0.0};
     def.obstacles = {box};
-    def.solver.name = solver;
+    set_solver(def, solver);
     rivulet::ThreadPoolJobSystem pool(2);
     rivulet::Simulation sim(def, &pool);
     size_t worst_outside = 0;
@@ -452,7 +472,7 @@ inline void short_steps_case(const std::string& solver) {
     def.particle_spacing = 0.005;  // scenes/dam_break_2d.json at --set particle_spacing=0.005
     def.fluid.viscosity.model = "artificial";
     def.fluid.viscosity.alpha = 0.02;
-    def.solver.name = solver;
+    set_solver(def, solver);
     rivulet::ThreadPoolJobSystem pool(2);
     rivulet::Simulation sim(def, &pool);
     for (int frame = 1; frame <= 100; ++frame) {
@@ -595,7 +615,7 @@ inline void compressed_start_case(const std::string& solver) {
     def.fluid_blocks = {block, shallow};
     def.fluid.viscosity.model = "artificial";
     def.fluid.viscosity.alpha = 0.05;
-    def.solver.name = solver;
+    set_solver(def, solver);
     rivulet::ThreadPoolJobSystem pool(2);
     rivulet::Simulation sim(def, &pool);
     double start_max = 0.0, start_avg = 0.0, vmax = 0.0, relaxed_avg = 0.0;
@@ -638,7 +658,7 @@ inline void deep_column_case(const std::string& solver, int layers_per_a = 100) 
     rivulet::SimulationDef def = dam_break_2d(a, layers_per_a, 0.4);
     def.fluid.viscosity.model = "artificial";
     def.fluid.viscosity.alpha = 0.02;
-    def.solver.name = solver;
+    set_solver(def, solver);
     rivulet::ThreadPoolJobSystem pool(2);
     rivulet::Simulation sim(def, &pool);
     double vmax = 0.0, dt_min = 1.0;
@@ -671,7 +691,7 @@ inline DeepColumnIterations deep_column_iterations(const std::string& solver, do
     rivulet::SimulationDef def = dam_break_2d(0.146, 60, 0.4);
     def.fluid.viscosity.model = "artificial";
     def.fluid.viscosity.alpha = 0.02;
-    def.solver.name = solver;
+    set_solver(def, solver);
     def.solver.chebyshev_rho = rho;
     rivulet::ThreadPoolJobSystem pool(2);
     rivulet::Simulation sim(def, &pool);

@@ -240,12 +240,13 @@ TEST(Distributed, WcsphContinuityDensity3DFollowsTheSingleProcessRunFor50Steps) 
 // and densities by id. The density tolerance is one at which the scene's solves take more than their fewest
 // iterations in some steps.
 void expect_solver_follows_single_process(const char* solver, const char* name, double spacing, int steps,
-                                          const char* density_error) {
+                                          const char* density_error, const std::vector<std::string>& more = {}) {
     MpiCommunicator comm;
     SerialJobSystem jobs;
-    const SimulationDef def = load_scene(find_scene(name), {std::string("solver.name=") + solver,
-                                                            "particle_spacing=" + std::to_string(spacing),
-                                                            std::string("solver.max_density_error=") + density_error});
+    std::vector<std::string> sets = {std::string("solver.name=") + solver, "particle_spacing=" + std::to_string(spacing),
+                                     std::string("solver.max_density_error=") + density_error};
+    sets.insert(sets.end(), more.begin(), more.end());
+    const SimulationDef def = load_scene(find_scene(name), sets);
     // The scale of round-off: the single run with gravity one float32 ulp stronger, and one ulp weaker.
     SimulationDef stronger = def, weaker = def;
     stronger.gravity[1] = std::nextafter(static_cast<float>(def.gravity[1]), -1e9f);
@@ -314,6 +315,13 @@ TEST(Distributed, Dfsph2DDamBreakFollowsTheSingleProcessRunFor50Steps) {
 }
 TEST(Distributed, Dfsph3DDamBreakFollowsTheSingleProcessRunFor40Steps) {
     expect_solver_follows_single_process("dfsph", "dam_break_3d", 0.01, 40, "0.0001");
+}
+// The corrected pressure gradient reads the ghosts' correction matrices L_j (exchanged once per step).
+TEST(Distributed, DfsphCorrectedGradient2DDamBreakFollowsTheSingleProcessRunFor50Steps) {
+    expect_solver_follows_single_process("dfsph", "dam_break_2d", 0.004, 50, "0.001", {"solver.pressure_gradient=corrected"});
+}
+TEST(Distributed, DfsphCorrectedGradient3DDamBreakFollowsTheSingleProcessRunFor40Steps) {
+    expect_solver_follows_single_process("dfsph", "dam_break_3d", 0.01, 40, "0.0001", {"solver.pressure_gradient=corrected"});
 }
 TEST(Distributed, Pcisph2DDamBreakFollowsTheSingleProcessRunFor50Steps) {
     expect_solver_follows_single_process("pcisph", "dam_break_2d", 0.004, 50, "0.001");

@@ -9,7 +9,10 @@ as a fraction of rho0 g H. H is the free surface: the mean height of the top 2% 
 spacing. Prints a markdown table.
 
     /usr/bin/python3 validation/hydrostatic_tank_2d/pressure_profile.py [--rivulet build/bin/rivulet]
-        [--solvers dfsph,iisph,pcisph,pbf,wcsph] [--work out/hydrostatic_tank_2d]
+        [--solvers dfsph,iisph,pcisph,pbf,wcsph] [--work out/hydrostatic_tank_2d] [--set KEY=VALUE ...]
+
+--set passes scene values to every run (e.g. --set solver.pressure_gradient=corrected) and names them in the
+table's solver column.
 """
 import argparse
 import glob
@@ -46,18 +49,22 @@ def main():
     ap.add_argument("--rivulet", default="build/bin/rivulet")
     ap.add_argument("--solvers", default="dfsph,iisph,pcisph,pbf,wcsph")
     ap.add_argument("--work", default="out/hydrostatic_tank_2d")
+    ap.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help="scene value for every run")
     args = ap.parse_args()
     print("| solver | pressure slope vs rho0 g | worst layer vs rho0 g (H - y), of rho0 g H (layer) | H (m) |")
     print("|---|---:|---:|---:|")
     for solver in args.solvers.split(","):
-        out = os.path.join(args.work, solver)
+        out = os.path.join(args.work, "_".join([solver] + [kv.replace("=", "-") for kv in args.set]))
         cmd = [args.rivulet, "run", os.path.join(HERE, "scene.json"), "--out", out, "--quiet", "--threads", "2",
                "--set", "solver.name=" + solver]
+        for kv in args.set:
+            cmd += ["--set", kv]
+        label = ", ".join([solver] + ["`" + kv + "`" for kv in args.set])
         if subprocess.run(cmd).returncode != 0:
-            print(f"| {solver} | run failed | | |")
+            print(f"| {label} | run failed | | |")
             continue
         slope, worst, where, H = profile(out)
-        print(f"| {solver} | {100 * slope:+.2f}% | {100 * worst:+.2f}% (layer {where}) | {H:.4f} |")
+        print(f"| {label} | {100 * slope:+.2f}% | {100 * worst:+.2f}% (layer {where}) | {H:.4f} |")
         sys.stdout.flush()
 
 

@@ -10,10 +10,11 @@ Each solver runs `rivulet run validation/lobovsky_2014_dam_break_2d/scene.json -
 (x = tank length, y = 3, 15, 30, 80 mm; names, positions, tank, H, g and rho0 are read from the scene); the CLI
 writes their Shepard-normalised pressure (src/rivulet/probes.h) to WORK/SOLVER/probes.csv every
 output.interval, 0.5 ms: six samples per 3 ms filter window, while the 20 kHz sensors give sixty. The frames
-land on the output times, so the interval also caps the iterative solvers' step. Two variants, each in
+land on the output times, so the interval also caps the iterative solvers' step. Three variants, each in
 WORK/SOLVER_VARIANT, measure these choices: `inset` moves every probe half a particle spacing into the fluid (on
 the face the kernel sees fluid on one side only, and Shepard's normalisation makes the reading a mean over that
-half support); `every_1ms` samples every 1 ms (the 3 ms mean then has three samples).
+half support); `every_1ms` samples every 1 ms (the 3 ms mean then has three samples); `corrected` runs with
+solver.pressure_gradient = corrected (DFSPH's corrected pressure gradient; the other solvers ignore it).
 
 Both series are smoothed by a centred moving mean of TIME_FILTER_S (3 ms): a sensor averages over its face
 (several millimetres, about a particle spacing) and the SPH pressure of one sample is one noisy value. Measured
@@ -71,6 +72,8 @@ VARIANTS = {
               ["probes.%d.position=[%.9g,%.9g]" % (k, p["position"][0] - 0.5 * SPACING, p["position"][1])
                for k, p in enumerate(_SCENE["probes"])], None),
     "every_1ms": ("probes on the wall face, every 1 ms", [], 0.001),
+    "corrected": ("probes on the wall face, every %g ms, solver.pressure_gradient = corrected" % (1000 * EVERY_S),
+                  ["solver.pressure_gradient=corrected"], None),
 }
 
 

@@ -37,6 +37,8 @@
 //   weighted iterate's residual exceeds the solve's first.
 // - A run's first step starts kappa^v from the hydrostatic pressure of the fluid blocks whose sides lie on
 //   walls, and from zero elsewhere (hydrostatic_start.h).
+// - With solver.pressure_gradient = "corrected" the pressure impulse uses 0.5 (L_i + L_j) grad W_ij and
+//   L_i g_b (gradient_correction_bonet1999.h); the density rates keep grad W_ij.
 // kappa and kappa^v are per-particle attributes (World::add_attribute), so they follow the re-sort. The
 // displayed pressure is p_i = rho_i (kappa_i + kappa^v_i): kappa / rho is p / rho^2 of the SPH force.
 // solver.max_divergence_error is per step (mean Drho/Dt dt / rho0), as SPlisHSPlasH's maxErrorV.
@@ -51,6 +53,7 @@
 #include "parallel/halo.h"
 #include "solvers/chebyshev_wang2015.h"
 #include "solvers/convergence_dt.h"
+#include "solvers/gradient_correction_bonet1999.h"
 #include "solvers/hydrostatic_start.h"
 #include "solvers/neighbor_list.h"
 #include "solvers/pressure_solver.h"
@@ -94,6 +97,8 @@ public:
         const size_t n = w.owned_count();
         resize(w.fluid.size(), n);
         neighbors_.build(w);  // rho_i, the world's neighbour lists and the gradients
+        corrected_ = w.def.solver.pressure_gradient == "corrected";
+        if (corrected_) correction_.build(w, neighbors_);
         // The blow-up check on rho_i shares its pass with dt's speed and acceleration maxima, after the
         // non-pressure accelerations (which do not change rho or v); the viscosity uses the kept gradients.
         w.compute_non_pressure_accelerations(true);
@@ -151,7 +156,7 @@ public:
     }
 
     size_t memory_bytes() const override {
-        return neighbors_.memory_bytes() + vector_bytes(alpha_, gb_, dk_, vs_, partial_, partial_res_);
+        return neighbors_.memory_bytes() + correction_.memory_bytes() + vector_bytes(alpha_, gb_, dk_, vs_, partial_, partial_res_);
     }
 
 protected:
@@ -219,6 +224,7 @@ private:
                     hydro += g * (w.boundary.volume[k] * dp);
                 });
                 const float rhoi = w.fluid.rho[i];
+                if (corrected_) hydro = correction_.apply(i, hydro);
                 const Vec<D> wall_hydro = hydro * (-rho0 / (rhoi * rhoi));
                 vs_[i].v = w.fluid.v[i] + (w.fluid.a[i] + wall_hydro) * dt;
                 const float denom = dot(gf + gb * 2.0f, gf + gb) + sq;
@@ -249,27 +255,50 @@ private:
     }
 
     // v_i -= dt [ sum_j m (k_i/rho_i + k_j/rho_j) grad W_ij + 2 k_i/rho_i g_b ] for the increments
-    // k_i / rho_i held in dk_. Distributed: the ghosts' dk_ before, their u after (the next pass reads it).
+    // k_i / rho_i held in dk_; with solver.pressure_gradient = "corrected", 0.5 (L_i + L_j) grad W_ij and
+    // L_i g_b (gradient_correction_bonet1999.h). Distributed: the ghosts' dk_ before, their u after (the
+    // next pass reads it).
     void apply(World<D>& w, std::vector<Padded<Vec<D>>>& u, float dt) {
-        const float m = w.c.mass;
         exchange_ghosts(w.halo(), dk_);
+        if (corrected_)
+            apply_pressure<true>(w, u, dt);
+        else
+            apply_pressure<false>(w, u, dt);
+        exchange_ghosts(w.halo(), u);
+    }
+
+    template <bool kCorrected>
+    void apply_pressure(World<D>& w, std::vector<Padded<Vec<D>>>& u, float dt) {
+        const float m = w.c.mass;
         parallel_for(*w.jobs, w.owned_count(), kGrain, [&](size_t b, size_t e) {
             // The chunk's lists are looked up once, not per particle.
             neighbors_.for_fluid4_in(b, e, [&](size_t i, auto&& each) {
                 const float ki = dk_[i];
                 const f32x4 ki4 = splat4(ki);
-                f32x4 acc[D] = {};
+                f32x4 acc[D] = {}, acc_l[D] = {};  // sum (k_i + k_j) g, and (k_i + k_j) L_j g when corrected
                 each([&](const uint32_t* j, const f32x4 (&g)[D]) {
                     const f32x4 sum = ki4 + gather4(dk_.data(), j);
                     for (int d = 0; d < D; ++d) acc[d] += g[d] * sum;
+                    if constexpr (kCorrected) {
+                        f32x4 lg[D];
+                        correction_.apply4(j, g, lg);
+                        for (int d = 0; d < D; ++d) acc_l[d] += lg[d] * sum;
+                    }
                 });
                 Vec<D> dv = gb_[i] * (2.0f * ki);
                 const f32x4 sums = sum4_each(acc);  // sum4 of each axis, to the bit
-                for (int d = 0; d < D; ++d) dv[d] += m * sums[d];
+                if constexpr (kCorrected) {
+                    // L_i (0.5 m S + 2 k_i g_b) + 0.5 m S_L
+                    const f32x4 sums_l = sum4_each(acc_l);
+                    for (int d = 0; d < D; ++d) dv[d] += 0.5f * m * sums[d];
+                    dv = correction_.apply(i, dv);
+                    for (int d = 0; d < D; ++d) dv[d] += 0.5f * m * sums_l[d];
+                } else {
+                    for (int d = 0; d < D; ++d) dv[d] += m * sums[d];
+                }
                 u[i].v -= dv * dt;
             });
         });
-        exchange_ghosts(w.halo(), u);
     }
 
     // Warm start of particle i: kappa_i <- warm * (last step's kappa_i, >= 0), `wall_warm` instead of
@@ -465,6 +494,8 @@ private:
 
     size_t kappa_, kappa_v_;            // attribute indices: accumulated kappa and kappa^v (m^2/s^2)
     size_t kappa_v_start_;              // attribute index: kappa^v's warm start in the last step (m^2/s^2)
+    GradientCorrection<D> correction_;  // L_i, with solver.pressure_gradient = "corrected"
+    bool corrected_ = false;
     NeighborList<D> neighbors_;         // neighbours and grad W at the step's positions
     std::vector<float> alpha_;          // DFSPH factor (m^5/kg in 3D)
     std::vector<Vec<D>> gb_;            // sum_b rho0 V_b grad W_ib
