@@ -83,8 +83,6 @@ void check_distributed(const SimulationDef& def, const Communicator* comm) {
         def.solver.name != "pbf")
         throw SetupError("solver.name \"" + def.solver.name + "\" is not yet distributed: under mpirun -np N > 1 use "
                          "--set solver.name=dfsph, iisph, pbf, pcisph or wcsph" + ranks);
-    if (def.fluid.surface_tension > 0.0)
-        throw SetupError("fluid.surface_tension is not yet distributed: use 0" + ranks);
 }
 
 template <int D>

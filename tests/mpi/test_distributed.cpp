@@ -191,12 +191,15 @@ Differences compare_states(const std::vector<char>& records, const Simulation& r
 }
 
 // WCSPH over its first 50 steps on all ranks against the same run in one process (on every rank), by id,
-// with summation density or (density_diffusion > 0) continuity density and delta-SPH diffusion.
-void expect_wcsph_follows_single_process(const char* name, double spacing, double density_diffusion = 0.0) {
+// with summation density or (density_diffusion > 0) continuity density and delta-SPH diffusion, and with
+// surface_tension > 0 that fluid.surface_tension (the ghosts' surface normals exchanged).
+void expect_wcsph_follows_single_process(const char* name, double spacing, double density_diffusion = 0.0,
+                                         double surface_tension = 0.0) {
     MpiCommunicator comm;
     SerialJobSystem jobs;
     SimulationDef def = scene(name, spacing);
     def.fluid.density_diffusion = density_diffusion;
+    if (surface_tension > 0.0) def.fluid.surface_tension = surface_tension;
     Simulation distributed(def, &jobs, &comm), single(def, &jobs);
     for (int s = 0; s < 50; ++s) {
         ASSERT_TRUE(distributed.step().ok);
@@ -218,8 +221,9 @@ void expect_wcsph_follows_single_process(const char* name, double spacing, doubl
     EXPECT_LT(diff.dx, 1e-4 * spacing) << "largest position difference (m)";
     EXPECT_LT(diff.dv, 1e-4 * c0) << "largest velocity difference (m/s)";
     EXPECT_LT(diff.drho, 1e-4 * rho0) << "largest density difference (kg/m^3)";
-    std::printf("%d ranks, %s (delta %.2g) after 50 steps: |dx| %.3g m, |dv| %.3g m/s, |drho| %.3g kg/m^3\n",
-                comm.size(), name, density_diffusion, diff.dx, diff.dv, diff.drho);
+    std::printf("%d ranks, %s (delta %.2g, surface tension %.2g) after 50 steps: |dx| %.3g m, |dv| %.3g m/s, "
+                "|drho| %.3g kg/m^3\n",
+                comm.size(), name, density_diffusion, def.fluid.surface_tension, diff.dx, diff.dv, diff.drho);
 }
 
 TEST(Distributed, Wcsph2DDamBreakFollowsTheSingleProcessRunFor50Steps) {
@@ -233,6 +237,15 @@ TEST(Distributed, WcsphContinuityDensity2DFollowsTheSingleProcessRunFor50Steps) 
 }
 TEST(Distributed, WcsphContinuityDensity3DFollowsTheSingleProcessRunFor50Steps) {
     expect_wcsph_follows_single_process("dam_break_3d", 0.03, 0.1);
+}
+// Surface tension (Akinci et al. 2013, the same pass for every solver) reads the ghosts' surface normals: the
+// shipped zero-gravity drop and the 3D dam break with fluid.surface_tension = 1. Without the normals'
+// exchange both fail (the drop: |dv| 5.6e-3 m/s against 1.5e-4 with it; the bound is 3e-3).
+TEST(Distributed, WcsphSurfaceTension2DDropFollowsTheSingleProcessRunFor50Steps) {
+    expect_wcsph_follows_single_process("drop_zero_g_2d", 0.004, 0.0, 1.0);
+}
+TEST(Distributed, WcsphSurfaceTension3DDamBreakFollowsTheSingleProcessRunFor50Steps) {
+    expect_wcsph_follows_single_process("dam_break_3d", 0.03, 0.0, 1.0);
 }
 
 // An iterative solver (DFSPH, PCISPH, IISPH, PBF) over its first `steps` steps on all ranks against the same run
@@ -588,21 +601,6 @@ TEST(Distributed, ABlowUpStopsEveryRankWithTheSameMessage) {
     std::vector<char> mine(r.message.begin(), r.message.end());
     const std::vector<std::vector<char>> all = comm.gather(mine);
     for (const std::vector<char>& m : all) EXPECT_EQ(std::string(m.begin(), m.end()), r.message);
-}
-
-TEST(Distributed, WhatIsNotYetDistributedSaysSo) {
-    MpiCommunicator comm;
-    SimulationDef def = load_scene(find_scene("dam_break_2d"), {"fluid.surface_tension=0.07", "particle_spacing=0.02"});
-    if (comm.size() == 1) {
-        EXPECT_NO_THROW(Simulation(def, nullptr, &comm));
-        return;
-    }
-    try {
-        Simulation sim(def, nullptr, &comm);
-        FAIL() << "surface tension ran distributed";
-    } catch (const SetupError& e) {
-        EXPECT_NE(std::string(e.what()).find("fluid.surface_tension is not yet distributed"), std::string::npos) << e.what();
-    }
 }
 
 }  // namespace

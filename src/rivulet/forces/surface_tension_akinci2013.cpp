@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include "parallel/halo.h"
 #include "world.h"
 
 namespace rivulet {
@@ -23,8 +24,10 @@ float cohesion_kernel_akinci2013(float r, float H) {
 
 template <int D>
 void add_surface_tension_akinci2013(World<D>& w, std::vector<Vec<D>>& normals) {
-    const size_t n = w.fluid.size();
-    normals.resize(n);
+    // The owned particles' normals, then the ghosts' from their owners (their own neighbourhoods are cut
+    // at the halo's edge); the accelerations of the owned particles read both.
+    const size_t n = w.owned_count();
+    normals.resize(w.fluid.size());
     const Kernel<D>& W = w.c.kernel;
     const float m = w.c.mass, rho0 = w.c.rest_density, H = w.c.H, gamma = w.c.surface_tension;
     parallel_for(*w.jobs, n, kGrain, [&](size_t b, size_t e) {
@@ -36,6 +39,7 @@ void add_surface_tension_akinci2013(World<D>& w, std::vector<Vec<D>>& normals) {
             normals[i] = ni * H;
         }
     });
+    exchange_ghosts(w.halo(), normals);
     parallel_for(*w.jobs, n, kGrain, [&](size_t b, size_t e) {
         for (size_t i = b; i < e; ++i) {
             const Vec<D> ni = normals[i];

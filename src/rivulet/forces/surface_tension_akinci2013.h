@@ -19,11 +19,12 @@ class World;
 template <int D>
 float cohesion_kernel_akinci2013(float r, float H);
 
-/// Adds the surface-tension acceleration of every fluid particle to world.fluid.a:
+/// Adds the surface-tension acceleration of every owned fluid particle to world.fluid.a (distributed: the
+/// ghosts' normals come from their owners):
 ///     n_i = H sum_j (m / rho_j) grad W_ij                                   (eq. 4, the "surface normal")
 ///     a_i -= gamma sum_j K_ij [ m C(|x_ij|) x_ij / |x_ij| + (n_i - n_j) ],  K_ij = 2 rho0 / (rho_i + rho_j)
-/// (eqs. 1, 5, 6; forces per unit mass). Needs world.fluid.rho of the current positions. `normals` is
-/// scratch space, resized to the particle count.
+/// (eqs. 1, 5, 6; forces per unit mass). Needs world.fluid.rho of the current positions (the ghosts' too).
+/// `normals` is scratch space, resized to the particle count.
 template <int D>
 void add_surface_tension_akinci2013(World<D>& world, std::vector<Vec<D>>& normals);
 
