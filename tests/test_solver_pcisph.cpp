@@ -40,4 +40,21 @@ TEST(SolverPcisph, CompressedStartDoesNotBlowUp) { compressed_start_case("pcisph
 // without the step limit of solvers/convergence_dt.h (t = 0.011 s, step 6).
 TEST(SolverPcisph, DeepColumnAtLongStepsDoesNotBlowUp) { deep_column_case("pcisph", 142); }
 
+// solver.pressure_gradient = "corrected" (gradient_correction_bonet1999.h), as for DFSPH
+// (test_solver_dfsph.cpp): the tank at support ratio 2 and the shared cases. Measured (Release, 2 threads):
+// slope -0.06% and worst layer 1.10% of rho g H, against +1.47% and 2.20% with "symmetric" (which fails the
+// case's 2% layer bound); livelier at rest: the deep tank's variants 0.013-0.26 m/s (limit 0.28; "symmetric":
+// 0.006-0.086), the box obstacle's largest single compression 18.6% (bound 20%).
+TEST(SolverPcisphCorrectedGradient, HydrostaticTankPressureAtSupportRatio2) {
+    hydrostatic_case("pcisph/corrected", 0.001, true, 2.0, 0.01);
+}
+TEST(SolverPcisphCorrectedGradient, HydrostaticTankDensityAtRest) { hydrostatic_case("pcisph/corrected"); }
+TEST(SolverPcisphCorrectedGradient, DamBreak2DMatchesMartinMoyce1952) { dam_break_2d_case("pcisph/corrected"); }
+TEST(SolverPcisphCorrectedGradient, DamBreak3DNoLeakNoExplosion) { dam_break_3d_case("pcisph/corrected"); }
+TEST(SolverPcisphCorrectedGradient, ClosedTankNeverGainsEnergy) { energy_case("pcisph/corrected"); }
+TEST(SolverPcisphCorrectedGradient, NoLeakageNoExplosion2DWithObstacle) { obstacle_2d_case("pcisph/corrected"); }
+TEST(SolverPcisphCorrectedGradient, ShortStepsAtOutputTimesDoNotBlowUp) { short_steps_case("pcisph/corrected"); }
+TEST(SolverPcisphCorrectedGradient, CompressedStartDoesNotBlowUp) { compressed_start_case("pcisph/corrected"); }
+TEST(SolverPcisphCorrectedGradient, DeepTankAtRestStaysAtRest) { deep_tank_case("pcisph/corrected"); }
+
 }  // namespace

@@ -341,6 +341,12 @@ TEST(Distributed, DfsphCorrectedGradient2DDamBreakFollowsTheSingleProcessRunFor5
 TEST(Distributed, DfsphCorrectedGradient3DDamBreakFollowsTheSingleProcessRunFor20Steps) {
     expect_solver_follows_single_process("dfsph", "dam_break_3d", 0.01, 20, "0.0001", {"solver.pressure_gradient=corrected"});
 }
+// PCISPH over 40 steps: at 4 ranks the run stays at round-off of the single one through step 40 (|dv| 8.1e-6
+// m/s, twins 1.1e-5) and parts from it by step 50 (9.3e-4 m/s), a switch of the method (a particle's
+// free-surface count or the p >= 0 projection, as in the 3D case below), not a stale value.
+TEST(Distributed, PcisphCorrectedGradient2DDamBreakFollowsTheSingleProcessRunFor40Steps) {
+    expect_solver_follows_single_process("pcisph", "dam_break_2d", 0.004, 40, "0.001", {"solver.pressure_gradient=corrected"});
+}
 TEST(Distributed, Pcisph2DDamBreakFollowsTheSingleProcessRunFor50Steps) {
     expect_solver_follows_single_process("pcisph", "dam_break_2d", 0.004, 50, "0.001");
 }

@@ -38,6 +38,9 @@
 // gradients of the step's start positions (cached once per step: the paper also keeps the neighbourhood
 // fixed during the iterations).
 //
+// With solver.pressure_gradient = "corrected" the pressure force uses 0.5 (L_i + L_j) grad W_ij and L_i for the
+// walls (gradient_correction_bonet1999.h); the density rate keeps grad W_ij.
+//
 // Departures from the paper (their measurements: docs/solvers.md):
 //  - rho*_i is the first-order expansion of the density at the predicted positions x*_i = x_i + dt v*_i
 //    (the continuity equation, as IISPH predicts it) instead of a kernel sum at x*: it converges at
@@ -71,6 +74,7 @@
 
 #include "parallel/halo.h"
 #include "solvers/convergence_dt.h"
+#include "solvers/gradient_correction_bonet1999.h"
 #include "solvers/neighbor_list.h"
 #include "solvers/pressure_solver.h"
 
@@ -115,6 +119,8 @@ public:
         if (!begin_projection_step(w, neighbors_, dt_limit_.limit(), dt_cap, dt, dt_free, this->report_, early,
                                    w.attribute(steady_)))
             return early;
+        corrected_ = w.def.solver.pressure_gradient == "corrected";
+        if (corrected_) gradient_correction_.build(w, neighbors_);
 
         // Per-particle arrays for all fluid particles (owned and ghosts), passes over the owned ones.
         const size_t total = w.fluid.size(), n = w.owned_count();
@@ -160,6 +166,7 @@ public:
                     const float dp = std::max(rho0 * dot(w.c.gravity, w.boundary.x[k] - xi), -pi);
                     hydro += g * (w.boundary.volume[k] * dp);
                 });
+                if (corrected_) hydro = gradient_correction_.apply(i, hydro);
                 a_np_[i] = a[i] - hydro * (1.0f / rho0);
                 boundary_grad_[i] = bg;
                 surface_[i] = neighbors_.count(i) < min_neighbors ? 1 : 0;
@@ -243,8 +250,10 @@ private:
         return iterations;
     }
 
-    // a_i = a_i^np + a_i^p (the core's pressure force, from the cached gradients) and v*_i = v_i + dt a_i.
-    // Distributed: the ghosts' p before, their v* after (the next update reads it).
+    // a_i = a_i^np + a_i^p (the core's pressure force, from the cached gradients) and v*_i = v_i + dt a_i;
+    // with solver.pressure_gradient = "corrected", 0.5 (L_i + L_j) grad W_ij and L_i for the walls
+    // (gradient_correction_bonet1999.h). Distributed: the ghosts' p before, their v* after (the next
+    // update reads it).
     void pressure_accelerations(World<D>& w, float dt) {
         const float m = w.c.mass, rho0 = w.c.rest_density, inv_rho0_2 = 1.0f / (rho0 * rho0);
         std::vector<float>& p = w.fluid.p;
@@ -253,8 +262,30 @@ private:
             for (size_t i = b; i < e; ++i) {
                 const float pi_term = p[i] * inv_rho0_2;
                 Vec<D> ai{};
-                neighbors_.for_fluid(i, [&](uint32_t j, const Vec<D>& g) { ai -= g * (m * (pi_term + p[j] * inv_rho0_2)); });
-                ai -= boundary_grad_[i] * (rho0 * kGamma * pi_term);
+                if (corrected_) {
+                    // -L_i (0.5 S + the walls' term) - 0.5 S_L, S = sum_j s_ij grad W_ij, S_L = sum_j s_ij L_j grad W_ij
+                    f32x4 acc[D] = {}, acc_l[D] = {};
+                    const f32x4 pi4 = splat4(pi_term), scale = splat4(inv_rho0_2);
+                    neighbors_.for_fluid4(i, [&](const uint32_t* j, const f32x4 (&g)[D]) {
+                        const f32x4 sij = pi4 + gather4(p.data(), j) * scale;
+                        f32x4 lg[D];
+                        gradient_correction_.apply4(j, g, lg);
+                        for (int d = 0; d < D; ++d) {
+                            acc[d] += g[d] * sij;
+                            acc_l[d] += lg[d] * sij;
+                        }
+                    });
+                    Vec<D> sum_s{}, sum_l{};
+                    for (int d = 0; d < D; ++d) {
+                        sum_s[d] = sum4(acc[d]);
+                        sum_l[d] = sum4(acc_l[d]);
+                    }
+                    const Vec<D> own = sum_s * (0.5f * m) + boundary_grad_[i] * (rho0 * kGamma * pi_term);
+                    ai = (gradient_correction_.apply(i, own) + sum_l * (0.5f * m)) * -1.0f;
+                } else {
+                    neighbors_.for_fluid(i, [&](uint32_t j, const Vec<D>& g) { ai -= g * (m * (pi_term + p[j] * inv_rho0_2)); });
+                    ai -= boundary_grad_[i] * (rho0 * kGamma * pi_term);
+                }
                 w.fluid.a[i] = a_np_[i] + ai;
                 v_pred_[i] = w.fluid.v[i] + w.fluid.a[i] * dt;
             }
@@ -279,6 +310,8 @@ public:
 private:
     size_t steady_;        // World attribute: the steady pressure p_s of the last step (Pa), for the warm start
     size_t steady_start_;  // World attribute: p_s's warm start in the last step (Pa)
+    GradientCorrection<D> gradient_correction_;  // L_i, with solver.pressure_gradient = "corrected"
+    bool corrected_ = false;
     NeighborList<D> neighbors_;
     std::vector<Vec<D>> a_np_, v_pred_, boundary_grad_;  // boundary_grad_ = sum_b V_b grad W_ib
     std::vector<uint8_t> surface_;                      // 1: deficient neighbourhood (free surface)
