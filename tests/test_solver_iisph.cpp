@@ -72,4 +72,21 @@ TEST(SolverIisph, ChebyshevAccelerationHalvesTheIterationsOfADeepColumn) {
     EXPECT_LE(ratio, 0.6);
 }
 
+// solver.pressure_gradient = "corrected" (gradient_correction_bonet1999.h), as for DFSPH and PCISPH: the tank
+// at support ratio 2 and the shared cases. Measured (Release, 2 threads): slope -0.01% and worst layer 1.19%
+// of rho g H, against +1.84% and 2.44% with "symmetric" (which fails both bounds); 3D dam break energy at
+// most +0.44% of E0 (1% asked); the deep tank's variants 0.010-0.27 m/s (limit 0.28; "symmetric":
+// 0.011-0.075).
+TEST(SolverIisphCorrectedGradient, HydrostaticTankPressureAtSupportRatio2) {
+    hydrostatic_case("iisph/corrected", 0.001, true, 2.0, 0.01);
+}
+TEST(SolverIisphCorrectedGradient, HydrostaticTankDensityAtRest) { hydrostatic_case("iisph/corrected"); }
+TEST(SolverIisphCorrectedGradient, DamBreak2DMatchesMartinMoyce1952) { dam_break_2d_case("iisph/corrected"); }
+TEST(SolverIisphCorrectedGradient, DamBreak3DNoLeakNoExplosion) { dam_break_3d_case("iisph/corrected"); }
+TEST(SolverIisphCorrectedGradient, ClosedTankNeverGainsEnergy) { energy_case("iisph/corrected"); }
+TEST(SolverIisphCorrectedGradient, NoLeakageNoExplosion2DWithObstacle) { obstacle_2d_case("iisph/corrected"); }
+TEST(SolverIisphCorrectedGradient, ShortStepsAtOutputTimesDoNotBlowUp) { short_steps_case("iisph/corrected"); }
+TEST(SolverIisphCorrectedGradient, CompressedStartDoesNotBlowUp) { compressed_start_case("iisph/corrected"); }
+TEST(SolverIisphCorrectedGradient, DeepTankAtRestStaysAtRest) { deep_tank_case("iisph/corrected"); }
+
 }  // namespace

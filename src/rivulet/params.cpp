@@ -302,11 +302,11 @@ std::vector<ParamDecl> make_simulation_parameters() {
                         "(a solve whose residual grows then restarts its weights); 0 turns it off.", true,
                         [](auto& d) -> auto& { return d.solver.chebyshev_rho; }));
     p.push_back(choice<D>("solver.pressure_gradient", {"symmetric", "corrected"},
-                          "DFSPH and PCISPH (the other solvers ignore it): the kernel gradient of the pressure force. "
+                          "DFSPH, PCISPH and IISPH (WCSPH and PBF ignore it): the kernel gradient of the pressure force. "
                           "symmetric: the kernel's own, grad W_ij; corrected: 0.5 (L_i + L_j) grad W_ij with L_i the "
                           "inverse of sum_j V_j grad W_ij (x_j - x_i)^T (Bonet & Lok 1999), exact for a linear "
                           "pressure, which brings a settled tank's pressure slope from 1.5-2% to within 0.3% of "
-                          "rho0 g at support ratio 2, at 1.2-1.4x the time per step (docs/solvers.md, Pressure "
+                          "rho0 g at support ratio 2, at 1.2-1.4x the time per step (IISPH 2.5x; docs/solvers.md, Pressure "
                           "gradient).",
                           true, [](auto& d) -> auto& { return d.solver.pressure_gradient; }));
     p.push_back(boolean<D>("solver.adaptive_dt",

@@ -113,7 +113,7 @@ struct SolverDef {
     double blowup_density_error = 0.3;  ///< A density error above this (fraction) stops the run as exploded.
     bool cache_gradients = true;        ///< Iterative solvers: keep each listed pair's kernel gradient (12 B per fluid pair) instead of recomputing it per visit.
     double chebyshev_rho = 0.95;        ///< DFSPH and IISPH: spectral-radius estimate of the Chebyshev acceleration of their Jacobi solves (Wang 2015), 0 = off.
-    std::string pressure_gradient = "symmetric"; ///< DFSPH and PCISPH: "symmetric" (the kernel's gradient) or "corrected" (Bonet & Lok 1999) in the pressure force.
+    std::string pressure_gradient = "symmetric"; ///< DFSPH, PCISPH, IISPH: "symmetric" (the kernel's gradient) or "corrected" (Bonet & Lok 1999) in the pressure force.
     bool adaptive_dt = true;            ///< DFSPH, IISPH, PCISPH: halve the next steps after a solve that ends at max_iterations short of its tolerance (solvers/convergence_dt.h).
     PbfDef pbf;                         ///< Position based fluids settings.
 };

@@ -347,6 +347,9 @@ TEST(Distributed, DfsphCorrectedGradient3DDamBreakFollowsTheSingleProcessRunFor2
 TEST(Distributed, PcisphCorrectedGradient2DDamBreakFollowsTheSingleProcessRunFor40Steps) {
     expect_solver_follows_single_process("pcisph", "dam_break_2d", 0.004, 40, "0.001", {"solver.pressure_gradient=corrected"});
 }
+TEST(Distributed, IisphCorrectedGradient2DDamBreakFollowsTheSingleProcessRunFor50Steps) {
+    expect_solver_follows_single_process("iisph", "dam_break_2d", 0.004, 50, "0.001", {"solver.pressure_gradient=corrected"});
+}
 TEST(Distributed, Pcisph2DDamBreakFollowsTheSingleProcessRunFor50Steps) {
     expect_solver_follows_single_process("pcisph", "dam_break_2d", 0.004, 50, "0.001");
 }

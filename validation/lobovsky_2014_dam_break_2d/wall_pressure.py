@@ -14,7 +14,7 @@ land on the output times, so the interval also caps the iterative solvers' step.
 WORK/SOLVER_VARIANT, measure these choices: `inset` moves every probe half a particle spacing into the fluid (on
 the face the kernel sees fluid on one side only, and Shepard's normalisation makes the reading a mean over that
 half support); `every_1ms` samples every 1 ms (the 3 ms mean then has three samples); `corrected` runs with
-solver.pressure_gradient = corrected (DFSPH's and PCISPH's corrected pressure gradient; the others ignore it).
+solver.pressure_gradient = corrected (the projection solvers' corrected pressure gradient; WCSPH and PBF ignore it).
 
 Both series are smoothed by a centred moving mean of TIME_FILTER_S (3 ms): a sensor averages over its face
 (several millimetres, about a particle spacing) and the SPH pressure of one sample is one noisy value. Measured

@@ -53,6 +53,10 @@
 //   a_i = a_i^np + a_i^p with dt^2 a_i^p = d_ii p_i + S_i (p_b from the final p), then v += dt a,
 //   x += dt v (symplectic Euler).
 //
+// With solver.pressure_gradient = "corrected" every pressure term (d_ii, d_ji, S_i and the force) uses
+// 0.5 (L_i + L_j) grad W_ij and L_i for the walls (gradient_correction_bonet1999.h); the density rates (a_ii's
+// and o_i's outer gradient, dt Drho_i) keep grad W_ij.
+//
 // Why the split and the 1% cap: a single warm-started pressure that removes the whole present error in one
 // step blows up on a compressed start (pressure_wave_2d) and loses half the hydrostatic pressure every step
 // in a tank at rest; measurements in docs/solvers.md.
@@ -93,6 +97,7 @@
 #include "parallel/halo.h"
 #include "solvers/chebyshev_wang2015.h"
 #include "solvers/convergence_dt.h"
+#include "solvers/gradient_correction_bonet1999.h"
 #include "solvers/neighbor_list.h"
 #include "solvers/pressure_solver.h"
 
@@ -128,6 +133,8 @@ public:
         if (!begin_projection_step(w, neighbors_, dt_limit_.limit(), dt_cap, dt, dt_free, this->report_, early,
                                    w.attribute(steady_)))
             return early;
+        corrected_ = w.def.solver.pressure_gradient == "corrected";
+        if (corrected_) gradient_correction_.build(w, neighbors_);
 
         // Per-particle arrays for all fluid particles (owned and ghosts), passes over the owned ones.
         const size_t total = w.fluid.size(), n = w.owned_count();
@@ -165,10 +172,20 @@ public:
         parallel_for(*w.jobs, n, kGrain, [&](size_t b, size_t e) {
             for (size_t i = b; i < e; ++i) {
                 Vec<D> fluid_grad{}, boundary_grad{};
-                neighbors_.for_fluid(i, [&](uint32_t, const Vec<D>& g) { fluid_grad += g; });
                 neighbors_.for_boundary(i, [&](uint32_t k, const Vec<D>& g) { boundary_grad += g * volume[k]; });
                 const float inv_rho2 = 1.0f / (rho[i] * rho[i]);
-                d_ii_[i] = (fluid_grad * m + boundary_grad * (kGamma * rho0)) * (-dt2 * inv_rho2);
+                if (corrected_) {  // sum_j 0.5 (L_i + L_j) grad W_ij and L_i for the walls
+                    Vec<D> lj{};
+                    neighbors_.for_fluid(i, [&](uint32_t j, const Vec<D>& g) {
+                        fluid_grad += g;
+                        lj += gradient_correction_.apply(j, g);
+                    });
+                    fluid_grad = (gradient_correction_.apply(i, fluid_grad) + lj) * 0.5f;
+                    d_ii_[i] = (fluid_grad * m + gradient_correction_.apply(i, boundary_grad) * (kGamma * rho0)) * (-dt2 * inv_rho2);
+                } else {
+                    neighbors_.for_fluid(i, [&](uint32_t, const Vec<D>& g) { fluid_grad += g; });
+                    d_ii_[i] = (fluid_grad * m + boundary_grad * (kGamma * rho0)) * (-dt2 * inv_rho2);
+                }
                 boundary_grad_[i] = boundary_grad;
                 v_adv_[i] = v[i] + a[i] * fdt;
             }
@@ -184,7 +201,7 @@ public:
                 float div = 0.0f, aii = 0.0f;
                 neighbors_.for_fluid(i, [&](uint32_t j, const Vec<D>& g) {
                     div += m * dot(vi - v_adv_[j], g);
-                    aii += m * dot(dii - g * dji_scale, g);
+                    aii += m * dot(dii - pressure_gradient(i, j, g) * dji_scale, g);
                 });
                 // Static boundary: sum_b psi_b x . grad W_ib = rho0 x . sum_b V_b grad W_ib.
                 div += rho0 * dot(vi, boundary_grad_[i]);
@@ -227,6 +244,18 @@ public:
                 const float inv_rho2 = 1.0f / (rho[i] * rho[i]);
                 const float pi_term = p[i] * inv_rho2;
                 Vec<D> ai{};
+                if (corrected_) {
+                    Vec<D> wall{};
+                    neighbors_.for_fluid(i, [&](uint32_t j, const Vec<D>& g) {
+                        ai -= pressure_gradient(i, j, g) * (m * (pi_term + p[j] / (rho[j] * rho[j])));
+                    });
+                    neighbors_.for_boundary(i, [&](uint32_t k, const Vec<D>& g) {
+                        wall -= g * (rho0 * volume[k] * boundary_pressure_.pressure(k) * inv_rho2);
+                    });
+                    wall -= boundary_grad_[i] * (rho0 * kGamma * pi_term);
+                    a[i] += ai + gradient_correction_.apply(i, wall);
+                    continue;
+                }
                 neighbors_.for_fluid(i, [&](uint32_t j, const Vec<D>& g) {
                     ai -= g * (m * (pi_term + p[j] / (rho[j] * rho[j])));
                 });
@@ -286,10 +315,21 @@ private:
             parallel_for(*w.jobs, n, kGrain, [&](size_t b, size_t e) {
                 for (size_t i = b; i < e; ++i) {
                     Vec<D> sum{}, bsum{};
-                    neighbors_.for_fluid(i, [&](uint32_t j, const Vec<D>& g) { sum += g * (p[j] / (rho[j] * rho[j])); });
                     neighbors_.for_boundary(i, [&](uint32_t k, const Vec<D>& g) {
                         bsum += g * (volume[k] * boundary_pressure_.pressure(k));
                     });
+                    if (corrected_) {
+                        Vec<D> lj{};
+                        neighbors_.for_fluid(i, [&](uint32_t j, const Vec<D>& g) {
+                            const float pj = p[j] / (rho[j] * rho[j]);
+                            sum += g * pj;
+                            lj += gradient_correction_.apply(j, g) * pj;
+                        });
+                        sum = (gradient_correction_.apply(i, sum) + lj) * 0.5f;
+                        bsum = gradient_correction_.apply(i, bsum);
+                    } else {
+                        neighbors_.for_fluid(i, [&](uint32_t j, const Vec<D>& g) { sum += g * (p[j] / (rho[j] * rho[j])); });
+                    }
                     S_[i] = sum * (-dt2 * m) + bsum * (-dt2 * rho0 / (rho[i] * rho[i]));
                 }
             });
@@ -308,7 +348,7 @@ private:
                     float o = 0.0f;
                     neighbors_.for_fluid(i, [&](uint32_t j, const Vec<D>& g) {
                         // S_i - d_jj p_j - (S_j - d_ji p_i), with d_ji = dji_scale g.
-                        const Vec<D> t = Si - d_ii_[j] * p[j] - S_[j] + g * (dji_scale * pi);
+                        const Vec<D> t = Si - d_ii_[j] * p[j] - S_[j] + pressure_gradient(i, j, g) * (dji_scale * pi);
                         o += m * dot(t, g);
                     });
                     o += rho0 * dot(Si, boundary_grad_[i]);
@@ -353,6 +393,15 @@ private:
     bool converged_ = true;     // the last solve() met its tolerance
     ConvergenceDtLimit dt_limit_;  // shortens the steps after solves that did not converge
     ChebyshevWang2015 cheb_;    // the weights of the Chebyshev acceleration (solver.chebyshev_rho)
+    // The gradient of the pressure force for pair (i, j): grad W_ij, or 0.5 (L_i + L_j) grad W_ij with
+    // solver.pressure_gradient = "corrected" (gradient_correction_bonet1999.h).
+    Vec<D> pressure_gradient(size_t i, uint32_t j, const Vec<D>& g) const {
+        if (!corrected_) return g;
+        return (gradient_correction_.apply(i, g) + gradient_correction_.apply(j, g)) * 0.5f;
+    }
+
+    GradientCorrection<D> gradient_correction_;  // L_i, with solver.pressure_gradient = "corrected"
+    bool corrected_ = false;
     NeighborList<D> neighbors_;
     PressureBoundary<D> boundary_pressure_;
     std::vector<Vec<D>> d_ii_, v_adv_, S_, boundary_grad_;  // boundary_grad_ = sum_b V_b grad W_ib
