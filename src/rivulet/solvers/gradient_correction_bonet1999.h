@@ -28,7 +28,7 @@ namespace rivulet {
 /// L_i is blended from I to M_i^-1 as det M_i rises from kCorrectionBlendLow to kCorrectionBlendHigh:
 /// I + w (M_i^-1 - I), w = (det M_i - low) / (high - low) clamped to [0, 1]. A particle whose support the
 /// fluid and the walls do not fill (a free surface, a splash) keeps the kernel's gradient, whose M_i^-1
-/// would amplify the force from its filled side and gain energy; inside a settled fluid det M_i is about 0.96
+/// would amplify the force from its filled side and gain energy; inside the settled 2D tank det M_i is 0.96-0.99
 /// (M_i ~ 0.98 I) and the correction is whole. The blend keeps L_i continuous as a particle's support fills.
 /// Measurements: docs/solvers.md, Pressure gradient.
 inline constexpr double kCorrectionBlendLow = 0.6;
