@@ -22,23 +22,6 @@ TEST(SolverDfsph, HydrostaticTankDensityAtRest) { hydrostatic_case("dfsph"); }
 TEST(SolverDfsph, HydrostaticTankPressureProfile) { hydrostatic_case("dfsph", 0.001, true); }
 TEST(SolverDfsph, DamBreak2DMatchesMartinMoyce1952) { dam_break_2d_case("dfsph"); }
 
-// solver.pressure_gradient = "corrected" (gradient_correction_bonet1999.h). The tank at the default support
-// ratio 2, where the kernel's own gradient makes the layer pressure 2% steep: measured (Release, 2 threads)
-// slope +0.18% and worst layer 1.41% of rho g H, against +2.02% and 2.19% with "symmetric" (which fails
-// both the 1% slope bound and the case's 2% layer bound). The shared cases pass as with "symmetric" but the
-// deep tank's (deep_tank_case): its 3.98 mm variant at max_divergence_error 1e-4 reaches 0.30 m/s over the
-// 0.28 m/s limit (docs/solvers.md, Known gaps), so that case is not run with the correction.
-TEST(SolverDfsphCorrectedGradient, HydrostaticTankPressureAtSupportRatio2) {
-    hydrostatic_case("dfsph/corrected", 0.001, true, 2.0, 0.01);
-}
-TEST(SolverDfsphCorrectedGradient, HydrostaticTankDensityAtRest) { hydrostatic_case("dfsph/corrected"); }
-TEST(SolverDfsphCorrectedGradient, DamBreak2DMatchesMartinMoyce1952) { dam_break_2d_case("dfsph/corrected"); }
-TEST(SolverDfsphCorrectedGradient, DamBreak3DNoLeakNoExplosion) { dam_break_3d_case("dfsph/corrected"); }
-TEST(SolverDfsphCorrectedGradient, ClosedTankNeverGainsEnergy) { energy_case("dfsph/corrected"); }
-TEST(SolverDfsphCorrectedGradient, NoLeakageNoExplosion2DWithObstacle) { obstacle_2d_case("dfsph/corrected"); }
-TEST(SolverDfsphCorrectedGradient, ShortStepsAtOutputTimesDoNotBlowUp) { short_steps_case("dfsph/corrected"); }
-TEST(SolverDfsphCorrectedGradient, CompressedStartDoesNotBlowUp) { compressed_start_case("dfsph/corrected"); }
-TEST(SolverDfsphCorrectedGradient, FinerDeepColumnFromRestDoesNotBlowUp) { deep_column_case("dfsph/corrected", 142); }
 TEST(SolverDfsph, DamBreak3DNoLeakNoExplosion) { dam_break_3d_case("dfsph"); }
 TEST(SolverDfsph, ClosedTankNeverGainsEnergy) { energy_case("dfsph"); }
 TEST(SolverDfsph, MoreIterationsLowerTheDensityError) { convergence_case("dfsph"); }
@@ -109,5 +92,23 @@ TEST(SolverDfsph, ChebyshevAccelerationCutsTheIterationsOfADeepColumn) {
                 plain.iterations, accelerated.iterations, ratio, 100.0 * plain.end_error, 100.0 * accelerated.end_error);
     EXPECT_LE(ratio, 0.75);
 }
+
+// solver.pressure_gradient = "corrected" (gradient_correction_bonet1999.h). The tank at the default support
+// ratio 2, where the kernel's own gradient makes the layer pressure 2% steep: measured (Release, 2 threads)
+// slope +0.18% and worst layer 1.41% of rho g H, against +2.02% and 2.19% with "symmetric" (which fails
+// both the 1% slope bound and the case's 2% layer bound). The shared cases pass as with "symmetric" but the
+// deep tank's (deep_tank_case): its 3.98 mm variant at max_divergence_error 1e-4 reaches 0.30 m/s over the
+// 0.28 m/s limit (docs/solvers.md, Known gaps), so that case is not run with the correction.
+TEST(SolverDfsphCorrectedGradient, HydrostaticTankPressureAtSupportRatio2) {
+    hydrostatic_case("dfsph/corrected", 0.001, true, 2.0, 0.01);
+}
+TEST(SolverDfsphCorrectedGradient, HydrostaticTankDensityAtRest) { hydrostatic_case("dfsph/corrected"); }
+TEST(SolverDfsphCorrectedGradient, DamBreak2DMatchesMartinMoyce1952) { dam_break_2d_case("dfsph/corrected"); }
+TEST(SolverDfsphCorrectedGradient, DamBreak3DNoLeakNoExplosion) { dam_break_3d_case("dfsph/corrected"); }
+TEST(SolverDfsphCorrectedGradient, ClosedTankNeverGainsEnergy) { energy_case("dfsph/corrected"); }
+TEST(SolverDfsphCorrectedGradient, NoLeakageNoExplosion2DWithObstacle) { obstacle_2d_case("dfsph/corrected"); }
+TEST(SolverDfsphCorrectedGradient, ShortStepsAtOutputTimesDoNotBlowUp) { short_steps_case("dfsph/corrected"); }
+TEST(SolverDfsphCorrectedGradient, CompressedStartDoesNotBlowUp) { compressed_start_case("dfsph/corrected"); }
+TEST(SolverDfsphCorrectedGradient, FinerDeepColumnFromRestDoesNotBlowUp) { deep_column_case("dfsph/corrected", 142); }
 
 }  // namespace

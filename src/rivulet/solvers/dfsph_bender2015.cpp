@@ -288,11 +288,13 @@ private:
                 Vec<D> dv = gb_[i] * (2.0f * ki);
                 const f32x4 sums = sum4_each(acc);  // sum4 of each axis, to the bit
                 if constexpr (kCorrected) {
-                    // L_i (0.5 m S + 2 k_i g_b) + 0.5 m S_L
                     const f32x4 sums_l = sum4_each(acc_l);
-                    for (int d = 0; d < D; ++d) dv[d] += 0.5f * m * sums[d];
-                    dv = correction_.apply(i, dv);
-                    for (int d = 0; d < D; ++d) dv[d] += 0.5f * m * sums_l[d];
+                    Vec<D> own{}, theirs{};
+                    for (int d = 0; d < D; ++d) {
+                        own[d] = m * sums[d];
+                        theirs[d] = m * sums_l[d];
+                    }
+                    dv = correction_.pair_form(i, own, theirs, dv);
                 } else {
                     for (int d = 0; d < D; ++d) dv[d] += m * sums[d];
                 }

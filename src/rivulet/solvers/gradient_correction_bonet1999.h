@@ -13,6 +13,7 @@
 //     corr.build(world, list);                      // after NeighborList::build, every step
 //     Vec<D> f = corr.apply(i, sum_of_pair_terms);  // L_i v
 //     corr.apply4(j, g, lj_g);                      // L_j g for four neighbours j (their gradients g)
+//     Vec<D> t = corr.pair_form(i, own, theirs, wall);  // sum_j c_ij 0.5 (L_i + L_j) grad W_ij + L_i wall
 #pragma once
 #include <cstdint>
 #include <vector>
@@ -28,8 +29,8 @@ namespace rivulet {
 /// L_i is blended from I to M_i^-1 as det M_i rises from kCorrectionBlendLow to kCorrectionBlendHigh:
 /// I + w (M_i^-1 - I), w = (det M_i - low) / (high - low) clamped to [0, 1]. A particle whose support the
 /// fluid and the walls do not fill (a free surface, a splash) keeps the kernel's gradient, whose M_i^-1
-/// would amplify the force from its filled side and gain energy; inside the settled 2D tank det M_i is 0.96-0.99
-/// (M_i ~ 0.98 I) and the correction is whole. The blend keeps L_i continuous as a particle's support fills.
+/// would amplify the force from its filled side and gain energy; inside a settled liquid det M_i is near 1 and
+/// the correction is whole. The blend keeps L_i continuous as a particle's support fills.
 /// Measurements: docs/solvers.md, Pressure gradient.
 inline constexpr double kCorrectionBlendLow = 0.6;
 inline constexpr double kCorrectionBlendHigh = 0.9;
@@ -88,6 +89,12 @@ public:
         for (int a = 0; a < D; ++a)
             for (int c = 0; c < D; ++c) r[a] += L[a][c] * v[c];
         return r;
+    }
+
+    /// A pressure term in the corrected pair form, sum_j c_ij 0.5 (L_i + L_j) grad W_ij + L_i wall, from
+    /// own = sum_j c_ij grad W_ij and theirs = sum_j c_ij L_j grad W_ij: L_i (0.5 own + wall) + 0.5 theirs.
+    Vec<D> pair_form(size_t i, const Vec<D>& own, const Vec<D>& theirs, const Vec<D>& wall = {}) const {
+        return apply(i, own * 0.5f + wall) + theirs * 0.5f;
     }
 
     /// out = L_j g lane by lane, for the four particles j[0..3] and their four gradients g (per axis).

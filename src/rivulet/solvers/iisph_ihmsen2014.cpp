@@ -180,7 +180,7 @@ public:
                         fluid_grad += g;
                         lj += gradient_correction_.apply(j, g);
                     });
-                    fluid_grad = (gradient_correction_.apply(i, fluid_grad) + lj) * 0.5f;
+                    fluid_grad = gradient_correction_.pair_form(i, fluid_grad, lj);
                     d_ii_[i] = (fluid_grad * m + gradient_correction_.apply(i, boundary_grad) * (kGamma * rho0)) * (-dt2 * inv_rho2);
                 } else {
                     neighbors_.for_fluid(i, [&](uint32_t, const Vec<D>& g) { fluid_grad += g; });
@@ -325,7 +325,7 @@ private:
                             sum += g * pj;
                             lj += gradient_correction_.apply(j, g) * pj;
                         });
-                        sum = (gradient_correction_.apply(i, sum) + lj) * 0.5f;
+                        sum = gradient_correction_.pair_form(i, sum, lj);
                         bsum = gradient_correction_.apply(i, bsum);
                     } else {
                         neighbors_.for_fluid(i, [&](uint32_t j, const Vec<D>& g) { sum += g * (p[j] / (rho[j] * rho[j])); });

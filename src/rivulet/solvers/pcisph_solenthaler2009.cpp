@@ -263,7 +263,7 @@ private:
                 const float pi_term = p[i] * inv_rho0_2;
                 Vec<D> ai{};
                 if (corrected_) {
-                    // -L_i (0.5 S + the walls' term) - 0.5 S_L, S = sum_j s_ij grad W_ij, S_L = sum_j s_ij L_j grad W_ij
+                    // S = sum_j s_ij grad W_ij and S_L = sum_j s_ij L_j grad W_ij, four pairs at a time
                     f32x4 acc[D] = {}, acc_l[D] = {};
                     const f32x4 pi4 = splat4(pi_term), scale = splat4(inv_rho0_2);
                     neighbors_.for_fluid4(i, [&](const uint32_t* j, const f32x4 (&g)[D]) {
@@ -280,8 +280,8 @@ private:
                         sum_s[d] = sum4(acc[d]);
                         sum_l[d] = sum4(acc_l[d]);
                     }
-                    const Vec<D> own = sum_s * (0.5f * m) + boundary_grad_[i] * (rho0 * kGamma * pi_term);
-                    ai = (gradient_correction_.apply(i, own) + sum_l * (0.5f * m)) * -1.0f;
+                    const Vec<D> wall = boundary_grad_[i] * (rho0 * kGamma * pi_term);
+                    ai = gradient_correction_.pair_form(i, sum_s * m, sum_l * m, wall) * -1.0f;
                 } else {
                     neighbors_.for_fluid(i, [&](uint32_t j, const Vec<D>& g) { ai -= g * (m * (pi_term + p[j] * inv_rho0_2)); });
                     ai -= boundary_grad_[i] * (rho0 * kGamma * pi_term);
