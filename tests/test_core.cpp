@@ -90,6 +90,36 @@ TEST(Simulation, ContinuityDensityStartsHydrostatic) {
     }
 }
 
+TEST(Simulation, StartPressuresAreHydrostaticBetweenWallsAndZeroBesideAFreeFace) {
+    // Before the first step: rho0 |g| (top - y) in a block filling the tank's width (hydrostatic_start.h),
+    // zero in the dam break's column, whose right face is free; after a step, the step's pressures.
+    // Tolerance: float32 round-off of rho0 g d (~1e-7 relative of up to 2 kPa).
+    for (int d : {2, 3}) {
+        SimulationDef tank = small_dam_break(d);
+        tank.solver.name = "dfsph";
+        tank.fluid_blocks[0].max[0] = tank.domain.max[0];
+        Simulation walled(tank);
+        const size_t n = walled.fluid_count();
+        std::vector<float> p(n);
+        walled.start_pressures(p.data());
+        const float* x = walled.positions();
+        for (size_t i = 0; i < n; ++i) {
+            const double expected = 1000.0 * 9.81 * (0.1 - x[i * d + 1]);
+            ASSERT_NEAR(p[i], expected, 1e-3) << "dimension " << d << ", particle " << i;
+        }
+        walled.step();
+        walled.start_pressures(p.data());
+        for (size_t i = 0; i < n; ++i) ASSERT_EQ(p[i], walled.pressures()[i]) << "dimension " << d;
+
+        SimulationDef column = small_dam_break(d);
+        column.solver.name = "dfsph";
+        Simulation free_face(column);
+        std::vector<float> q(free_face.fluid_count(), -1.0f);
+        free_face.start_pressures(q.data());
+        for (float v : q) ASSERT_EQ(v, 0.0f) << "dimension " << d;
+    }
+}
+
 TEST(Simulation, TwoSimulationsInOneProcessAreIndependent) {
     Simulation a(small_dam_break(2));
     SimulationDef def_b = small_dam_break(2);

@@ -9,6 +9,7 @@
 #include "parallel/halo.h"
 #include "params.h"
 #include "probes.h"
+#include "solvers/hydrostatic_start.h"
 #include "solvers/pressure_solver.h"
 #include "world.h"
 #include "world_internal.h"
@@ -38,6 +39,7 @@ public:
     virtual const float* velocities() const = 0;
     virtual const float* densities() const = 0;
     virtual const float* pressures() const = 0;
+    virtual void start_pressures(float* out) = 0;
     virtual const uint32_t* ids() const = 0;
     virtual const float* boundary_positions() const = 0;
     virtual BoundaryModel boundary_model() const = 0;
@@ -129,6 +131,13 @@ public:
     const float* velocities() const override { return reinterpret_cast<const float*>(world_.fluid.v.data()); }
     const float* densities() const override { return world_.fluid.rho.data(); }
     const float* pressures() const override { return world_.fluid.p.data(); }
+    void start_pressures(float* out) override {
+        if (world_.steps == 0) {
+            hydrostatic_start_pressures(world_, out);
+        } else {
+            std::copy(world_.fluid.p.begin(), world_.fluid.p.begin() + static_cast<std::ptrdiff_t>(world_.owned_count()), out);
+        }
+    }
     const uint32_t* ids() const override { return world_.fluid.id.data(); }
     const float* boundary_positions() const override { return reinterpret_cast<const float*>(world_.boundary.x.data()); }
     BoundaryModel boundary_model() const override {
@@ -238,6 +247,7 @@ const float* Simulation::positions() const { return impl_->positions(); }
 const float* Simulation::velocities() const { return impl_->velocities(); }
 const float* Simulation::densities() const { return impl_->densities(); }
 const float* Simulation::pressures() const { return impl_->pressures(); }
+void Simulation::start_pressures(float* out) const { impl_->start_pressures(out); }
 const uint32_t* Simulation::ids() const { return impl_->ids(); }
 const float* Simulation::boundary_positions() const { return impl_->boundary_positions(); }
 BoundaryModel Simulation::boundary_model() const { return impl_->boundary_model(); }

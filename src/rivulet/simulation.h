@@ -172,6 +172,10 @@ public:
     const float* velocities() const;       ///< Fluid velocities (m/s), same layout.
     const float* densities() const;        ///< Fluid densities (kg/m^3) from the last step.
     const float* pressures() const;        ///< Fluid pressures (Pa) from the last step.
+    /// Writes the fluid pressures (Pa, fluid_count() floats) that a projection solver's next step warm-starts
+    /// from into out: before the first step the hydrostatic start of the blocks that stand on the floor
+    /// between walls (0 elsewhere), later pressures(). For a stepper outside the core (the WebGPU backend).
+    void start_pressures(float* out) const;
     const uint32_t* ids() const;           ///< Stable particle ids, 0..fluid_count()-1.
     const float* boundary_positions() const;  ///< boundary_count() * dimension() floats (m).
     BoundaryModel boundary_model() const;     ///< The walls' volumes and density model (see BoundaryModel).

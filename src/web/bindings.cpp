@@ -323,6 +323,8 @@ public:
             {"solver", {{"name", d.solver.name}, {"cfl", d.solver.cfl}, {"dtMin", d.solver.dt_min}, {"dtMax", d.solver.dt_max},
                         {"blowupDensityError", d.solver.blowup_density_error}, {"maxDensityError", d.solver.max_density_error},
                         {"minIterations", d.solver.min_iterations}, {"maxIterations", d.solver.max_iterations},
+                        {"maxDivergenceError", d.solver.max_divergence_error}, {"chebyshevRho", d.solver.chebyshev_rho},
+                        {"adaptiveDt", d.solver.adaptive_dt}, {"pressureGradient", d.solver.pressure_gradient},
                         {"vorticityConfinement", d.solver.pbf.vorticity_confinement}}},
         }
             .dump();
@@ -334,6 +336,15 @@ public:
         const BoundaryModel b = sim_->boundary_model();
         const float* p[4] = {b.volume, b.rest_fluid_part, b.gain, b.hydrostatic_offset};
         return k >= 0 && k < 4 ? reinterpret_cast<size_t>(p[k]) : 0;
+    }
+
+    /// Address of fluidCount() floats: the pressures (Pa) a projection solver's next step warm-starts from
+    /// (Simulation::start_pressures; valid until the next call), for the WebGPU backend's DFSPH.
+    size_t start_pressures_ptr() {
+        if (!sim_) return 0;
+        start_pressures_.resize(sim_->fluid_count());
+        sim_->start_pressures(start_pressures_.data());
+        return reinterpret_cast<size_t>(start_pressures_.data());
     }
 
     /// Address of a buffer of `floats` floats in the module's heap for a frame handed in from JavaScript
@@ -426,6 +437,7 @@ private:
     std::vector<float> field_;
     std::vector<float> scratch_;  // percentile work space
     std::vector<float> frame_scratch_;  // a frame handed in from JavaScript (frameScratchPtr)
+    std::vector<float> start_pressures_;  // startPressuresPtr's copy
     std::array<double, kHeaderSize> header_{};
     bool failed_ = false;
     std::string error_;
@@ -514,6 +526,7 @@ EMSCRIPTEN_BINDINGS(rivulet_web) {
         .function("boundaryModelPtr", &WebSimulation::boundary_model_ptr)
         .function("dynamicPressureInPlace", &WebSimulation::dynamic_pressure_in_place)
         .function("frameScratchPtr", &WebSimulation::frame_scratch_ptr)
+        .function("startPressuresPtr", &WebSimulation::start_pressures_ptr)
         .function("sceneJson", &WebSimulation::scene_json)
         .function("valuesJson", &WebSimulation::values_json)
         .function("description", &WebSimulation::description)

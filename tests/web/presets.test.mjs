@@ -49,7 +49,7 @@ describe('preset choice', () => {
       // The targets of docs/web.md (40k in 2D, 100k in 3D) within the 10% that a round spacing allows.
       const target = sim.dimension() === 2 ? 40000 : 100000;
       assert.ok(Math.abs(sim.count() - target) < 0.1 * target, `${name}: ${sim.count()} particles, target ${target}`);
-      assert.match(sim.solver(), /^(wcsph|pbf)$/, `${name}: solver ${sim.solver()}`);
+      assert.match(sim.solver(), /^(wcsph|dfsph)$/, `${name}: solver ${sim.solver()}`);
       sim.delete();
     }
   });
@@ -114,7 +114,7 @@ describe('WebGPU benchmark', () => {
   });
 
   it('fails naming the notice when the page falls back to WebAssembly', async () => {
-    await assert.rejects(run(process.execPath, [bench, ...tiny], { timeout: 120000, env: { ...process.env, RIVULET_BENCH_SOLVER: 'dfsph' } }),
-      (e) => e.code === 1 && /not WebGPU: .*solver dfsph/.test(e.stderr));
+    await assert.rejects(run(process.execPath, [bench, ...tiny], { timeout: 120000, env: { ...process.env, RIVULET_BENCH_SOLVER: 'iisph' } }),
+      (e) => e.code === 1 && /not WebGPU: .*solver iisph/.test(e.stderr));
   });
 });

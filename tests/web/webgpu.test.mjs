@@ -1,7 +1,7 @@
 // The WebGPU backend on Chromium's software adapter (SwiftShader; docs/web.md, WebGPU): the same steps as
-// the core at a pinned dt (summation density and delta-SPH), a dam break to t = 0.5 s, PBF (a tank at rest,
-// the dam break against Martin & Moyce and against the core), and the page's choice of backend (WebGPU where an
-// adapter exists and the options allow, WebAssembly with a notice otherwise). SwiftShader runs compute on
+// the core at a pinned dt (WCSPH with summation density and delta-SPH, DFSPH), a dam break to t = 0.5 s, PBF
+// and DFSPH (a tank at rest, the dam break against Martin & Moyce and against the core), and the page's choice
+// of backend (WebGPU where an adapter exists and the options allow, WebAssembly with a notice otherwise). SwiftShader runs compute on
 // the CPU at a few milliseconds per dispatch, so the scenes are a few hundred particles.
 import assert from 'node:assert/strict';
 import { readFileSync } from 'node:fs';
@@ -82,15 +82,15 @@ function interpolate(s, T) {
   return z0 + (z1 - z0) * (T - t0) / (t1 - t0);
 }
 
-/// The 2D dam break (a = 0.146 m) on PBF at `spacing` on `backend`, sampled every `every` steps to
+/// The 2D dam break (a = 0.146 m) on `solver` at `spacing` on `backend`, sampled every `every` steps to
 /// t = 0.28 s (T = 3.25): [{T, Z}] of the surge front, the deepest penetration past a wall plane (m), the
-/// mean density errors and the particle count. One run per backend, shared by the tests below.
+/// mean density errors and the particle count. One run per solver and backend, shared by the tests below.
 const damBreaks = new Map();
-function pbfDamBreak(backend, spacing = 0.0146, every = 8) {
-  const key = `${backend} ${spacing}`;
+function damBreak(solver, backend, spacing = 0.0146, every = 8) {
+  const key = `${solver} ${backend} ${spacing}`;
   if (!damBreaks.has(key)) damBreaks.set(key, (async () => {
     const a = 0.146, tank = [0.584, 0.4];
-    const o = { particle_spacing: spacing, 'solver.name': 'pbf', backend };
+    const o = { particle_spacing: spacing, 'solver.name': solver, backend };
     const page = await openPage(browser.context, `${server.url}?${query({ scene: 'dam_break_2d', ...o })}`);
     await page.evaluate(() => window.rivulet.pause());
     await page.evaluate(() => window.rivulet.reset());
@@ -225,65 +225,93 @@ describe('WebGPU backend', () => {
     await page.close();
   });
 
-  it('PBF: a tank at rest keeps its mean density error within solver.max_density_error', async () => {
-    // The 2D tank at 10 mm (400 particles) at the 1% operating point of the core's PBF tank test
-    // (test_solver_pbf.cpp), 100 steps of 2 ms from the rest lattice.
-    const tolerance = 0.01;
-    const o = { scene: 'hydrostatic_2d', particle_spacing: 0.01, 'solver.name': 'pbf', 'solver.max_density_error': tolerance, backend: 'webgpu' };
-    const page = await openPage(browser.context, `${server.url}?${query(o)}`);
-    await page.evaluate(() => window.rivulet.pause());
-    await page.evaluate(() => window.rivulet.reset());
-    await page.waitForFunction(() => window.rivulet.stats().step === 0, null, { timeout: 30000, polling: 50 });
-    const samples = [];
-    for (let k = 10; k <= 100; k += 10) {
-      await page.evaluate(() => window.rivulet.step(10));
-      await page.waitForFunction((m) => window.rivulet.stats().step >= m, k, { timeout: 60000, polling: 50 });
-      const s = await page.evaluate(() => window.rivulet.stats());
-      assert.equal(s.backend, 'webgpu');
-      assert.equal(s.notice, '');
-      assert.equal(s.failed, null);
-      samples.push({ step: s.step, time: s.time, err: s.densityErrorAvg, iterations: s.solverIterations, vmax: s.maxSpeed });
+  it("takes the core's DFSPH steps: the 2D and 3D dam breaks and hydrostatic_2d, 40 steps of 1 ms", async () => {
+    // dt_max below the CFL step (0.4 h / max(v, sqrt(g H)) >= 1.9 ms for the first 40 ms here): both take
+    // exactly 1 ms per step, with both solves, their warm starts and (in the tank) the hydrostatic start.
+    for (const [scene, spacing] of [['dam_break_2d', 0.008], ['dam_break_3d_small', 0.0292], ['hydrostatic_2d', 0.01]]) {
+      const o = { particle_spacing: spacing, 'solver.name': 'dfsph', 'solver.dt_max': 1e-3 };
+      const gpu = await stepped('webgpu', scene, o, 40);
+      const cpu = await stepped('wasm', scene, o, 40);
+      assert.equal(gpu.s.backend, 'webgpu');
+      assert.equal(gpu.s.notice, '');
+      assert.equal(gpu.s.step, cpu.s.step);
+      assert.ok(Math.abs(gpu.s.time - cpu.s.time) < 1e-6, `time ${gpu.s.time} vs ${cpu.s.time}`);
+      const d = compare(cpu, gpu);
+      record(`webgpu_vs_wasm_dfsph_${scene}`, d);
+      // Float32 sums in another order; a Jacobi solve that stops on its tolerance one iteration earlier or
+      // later moves particles by far less than 1e-3 of the spacing in 40 steps, and the densities by less
+      // than the density solve's tolerance (solver.max_density_error = 0.1% of rho0).
+      assert.ok(d.dx < 1e-3 * spacing, `${scene}: positions differ by ${d.dx} m`);
+      assert.ok(d.drho < 1e-3 * 1000, `${scene}: densities differ by ${d.drho} kg/m^3`);
+      // At rest the pressure is the steady part, carried by the warm start: 1% of rho0 g H (H = 0.2 m).
+      if (scene === 'hydrostatic_2d') assert.ok(d.dp < 0.01 * 1000 * 9.81 * 0.2, `pressures differ by ${d.dp} Pa (largest ${d.pmax} Pa)`);
     }
-    assert.deepEqual(page.errors, []);
-    await page.close();
-    record('webgpu_pbf_tank', samples);
-    // The solve stops once the mean residual, which bounds the mean compression from above, is within the
-    // tolerance; a step cut short by the iteration limit (the core's 100) would show as 100 iterations.
-    // From the second batch on: the first one starts from 16 encoded iterations before adapting.
-    for (const x of samples.slice(1)) {
-      assert.ok(x.err <= tolerance, `mean density error ${x.err} at t = ${x.time} s above ${tolerance}`);
-      assert.ok(x.iterations < 100, `${x.iterations} iterations at t = ${x.time} s`);
-    }
-    // At rest: the largest speed a tenth of the free fall from the surface, sqrt(2 g 0.2 m) = 2 m/s, or less
-    // (the core's tank settles to ~0.05 m/s).
-    assert.ok(samples.at(-1).vmax < 0.1 * Math.sqrt(2 * 9.81 * 0.2), `max speed ${samples.at(-1).vmax} m/s`);
   });
 
-  it('PBF: the dam break front follows Martin & Moyce within 10%, no particle through a wall', async () => {
-    const r = await pbfDamBreak('webgpu');
-    const fit = frontError(r.front);
-    record('webgpu_pbf_dam_break', { ...r, fit });
-    // 10%: the core's criterion (tests/test_solver_cases.h): the experiment's run-to-run scatter and the
-    // free-slip floor, with the front resolved to half a spacing, 5% of a at a / 10.
-    assert.ok(fit.error <= 0.1, `front off Martin & Moyce by ${(100 * fit.error).toFixed(1)}% (shift ${fit.shift})`);
-    // No leak (tests/test_solver_cases.h, expect_no_leak): no particle centre reaches the first wall layer,
-    // half a spacing behind the wall plane.
-    assert.ok(r.penetration < 0.5 * r.spacing, `a particle ${r.penetration / r.spacing} spacings past a wall plane`);
-  });
+  for (const [solver, tolerance, why] of [
+    // The 1% operating point of the core's PBF tank test (test_solver_pbf.cpp).
+    ['pbf', 0.01, 'the core\'s PBF tank test'],
+    // DFSPH's default tolerance, 0.1%.
+    ['dfsph', 0.001, 'the default'],
+  ]) {
+    it(`${solver}: a tank at rest keeps its mean density error within solver.max_density_error`, async () => {
+      // The 2D tank at 10 mm (400 particles) at ${why}'s tolerance, 100 steps from the rest lattice.
+      const o = { scene: 'hydrostatic_2d', particle_spacing: 0.01, 'solver.name': solver, 'solver.max_density_error': tolerance, backend: 'webgpu' };
+      const page = await openPage(browser.context, `${server.url}?${query(o)}`);
+      await page.evaluate(() => window.rivulet.pause());
+      await page.evaluate(() => window.rivulet.reset());
+      await page.waitForFunction(() => window.rivulet.stats().step === 0, null, { timeout: 30000, polling: 50 });
+      const samples = [];
+      for (let k = 10; k <= 100; k += 10) {
+        await page.evaluate(() => window.rivulet.step(10));
+        await page.waitForFunction((m) => window.rivulet.stats().step >= m, k, { timeout: 60000, polling: 50 });
+        const s = await page.evaluate(() => window.rivulet.stats());
+        assert.equal(s.backend, 'webgpu');
+        assert.equal(s.notice, '');
+        assert.equal(s.failed, null);
+        samples.push({ step: s.step, time: s.time, err: s.densityErrorAvg, iterations: s.solverIterations, vmax: s.maxSpeed });
+      }
+      assert.deepEqual(page.errors, []);
+      await page.close();
+      record(`webgpu_${solver}_tank`, samples);
+      // The solve stops once the mean residual, which bounds the mean compression from above, is within the
+      // tolerance; a step cut short by the iteration limit (the core's 100) would show as 100 iterations.
+      // From the second batch on: the first one starts from a guessed encoded count before adapting.
+      for (const x of samples.slice(1)) {
+        assert.ok(x.err <= tolerance, `mean density error ${x.err} at t = ${x.time} s above ${tolerance}`);
+        assert.ok(x.iterations < 100, `${x.iterations} iterations at t = ${x.time} s`);
+      }
+      // At rest: the largest speed a tenth of the free fall from the surface, sqrt(2 g 0.2 m) = 2 m/s, or less
+      // (the core's tank settles to ~0.05 m/s).
+      assert.ok(samples.at(-1).vmax < 0.1 * Math.sqrt(2 * 9.81 * 0.2), `max speed ${samples.at(-1).vmax} m/s`);
+    });
 
-  it('PBF: the dam break on WebGPU agrees with the WebAssembly core', async () => {
-    const gpu = await pbfDamBreak('webgpu');
-    const cpu = await pbfDamBreak('wasm');
-    const T = 2;
-    const zg = interpolate(gpu.front, T), zc = interpolate(cpu.front, T);
-    record('webgpu_vs_wasm_pbf_dam_break', { T, zg, zc, gpuError: gpu.meanError, cpuError: cpu.meanError, gpuSteps: gpu.steps, cpuSteps: cpu.steps });
-    assert.equal(gpu.n, cpu.n);
-    // The same solver with float32 sums in another order, and an iteration count that catches up with the
-    // batches: the front within 2 spacings, the mean density error within a factor 2.
-    assert.ok(Math.abs(zg - zc) * 0.146 < 2 * gpu.spacing, `front at T = ${T}: ${zg} a on WebGPU, ${zc} a on WebAssembly`);
-    assert.ok(gpu.meanError < 2 * cpu.meanError && cpu.meanError < 2 * gpu.meanError,
-      `mean density error ${gpu.meanError} on WebGPU, ${cpu.meanError} on WebAssembly`);
-  });
+    it(`${solver}: the dam break front follows Martin & Moyce within 10%, no particle through a wall`, async () => {
+      const r = await damBreak(solver, 'webgpu');
+      const fit = frontError(r.front);
+      record(`webgpu_${solver}_dam_break`, { ...r, fit });
+      // 10%: the core's criterion (tests/test_solver_cases.h): the experiment's run-to-run scatter and the
+      // free-slip floor, with the front resolved to half a spacing, 5% of a at a / 10.
+      assert.ok(fit.error <= 0.1, `front off Martin & Moyce by ${(100 * fit.error).toFixed(1)}% (shift ${fit.shift})`);
+      // No leak (tests/test_solver_cases.h, expect_no_leak): no particle centre reaches the first wall layer,
+      // half a spacing behind the wall plane.
+      assert.ok(r.penetration < 0.5 * r.spacing, `a particle ${r.penetration / r.spacing} spacings past a wall plane`);
+    });
+
+    it(`${solver}: the dam break on WebGPU agrees with the WebAssembly core`, async () => {
+      const gpu = await damBreak(solver, 'webgpu');
+      const cpu = await damBreak(solver, 'wasm');
+      const T = 2;
+      const zg = interpolate(gpu.front, T), zc = interpolate(cpu.front, T);
+      record(`webgpu_vs_wasm_${solver}_dam_break`, { T, zg, zc, gpuError: gpu.meanError, cpuError: cpu.meanError, gpuSteps: gpu.steps, cpuSteps: cpu.steps });
+      assert.equal(gpu.n, cpu.n);
+      // The same solver with float32 sums in another order, and an iteration count that catches up with the
+      // batches: the front within 2 spacings, the mean density error within a factor 2.
+      assert.ok(Math.abs(zg - zc) * 0.146 < 2 * gpu.spacing, `front at T = ${T}: ${zg} a on WebGPU, ${zc} a on WebAssembly`);
+      assert.ok(gpu.meanError < 2 * cpu.meanError && cpu.meanError < 2 * gpu.meanError,
+        `mean density error ${gpu.meanError} on WebGPU, ${cpu.meanError} on WebAssembly`);
+    });
+  }
 
   it('the page runs on WebGPU, and on WebAssembly when asked', async () => {
     const page = await openPage(browser.context, `${server.url}?scene=dam_break_2d&solver.name=wcsph&particle_spacing=0.01&backend=webgpu`);
@@ -315,10 +343,10 @@ describe('WebGPU backend', () => {
     await shot(page, 'webgpu_dynamic_pressure');
     await page.evaluate(() => window.rivulet.resume());
     // A solver or option the GPU path does not run yet falls back, with a notice naming it.
-    await page.evaluate(() => window.rivulet.set('solver.name', 'dfsph'));
+    await page.evaluate(() => window.rivulet.set('solver.name', 'iisph'));
     const f = await page.evaluate(() => window.rivulet.stats());
     assert.equal(f.backend, 'wasm');
-    assert.match(f.notice, /solver dfsph/);
+    assert.match(f.notice, /solver iisph/);
     // delta-SPH (pressure_wave_2d: fluid.density_diffusion = 0.1) runs on the GPU.
     await page.evaluate(() => window.rivulet.load('pressure_wave_2d'));
     const pw = await page.evaluate(() => window.rivulet.stats());

@@ -22,17 +22,16 @@ export const presets = {
 
 /// GPU-sized presets: the page opens a scene with these instead when it steps on the WebGPU backend with a
 /// hardware adapter (presetKind). About 40k fluid particles in 2D and 100k in 3D (the counts: docs/web.md),
-/// with PBF, which the GPU runs and whose step is as long as DFSPH's. pressure_wave_2d stays on WCSPH; scenes
-/// the GPU does not run (drop_zero_g_2d: surface tension) and the small 3D dam break keep the presets above.
-const pbf = 'pbf';
+/// with DFSPH as the small presets. pressure_wave_2d stays on WCSPH; scenes the GPU does not run
+/// (drop_zero_g_2d: surface tension) and the small 3D dam break keep the presets above.
 export const gpuPresets = {
-  dam_break_2d: { particle_spacing: '0.001', 'solver.name': pbf },
-  double_dam_break_2d: { particle_spacing: '0.0017', 'solver.name': pbf },
-  drop_2d: { particle_spacing: '0.0012', 'solver.name': pbf },
-  hydrostatic_2d: { particle_spacing: '0.001', 'solver.name': pbf },
-  obstacle_2d: { particle_spacing: '0.0014', 'solver.name': pbf },
+  dam_break_2d: { particle_spacing: '0.001', 'solver.name': dfsph },
+  double_dam_break_2d: { particle_spacing: '0.0017', 'solver.name': dfsph },
+  drop_2d: { particle_spacing: '0.0012', 'solver.name': dfsph },
+  hydrostatic_2d: { particle_spacing: '0.001', 'solver.name': dfsph },
+  obstacle_2d: { particle_spacing: '0.0014', 'solver.name': dfsph },
   pressure_wave_2d: { particle_spacing: '0.0018' },
-  dam_break_3d: { particle_spacing: '0.004', 'solver.name': pbf },
+  dam_break_3d: { particle_spacing: '0.004', 'solver.name': dfsph },
 };
 
 /// The values of the URL's `preset` key: `small` (the presets above), `gpu` (gpuPresets where a scene has them).

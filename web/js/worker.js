@@ -88,6 +88,7 @@ function sceneInfo() {
 
 /// The setup and arrays the GPU backend starts from: the core's present state.
 function gpuArrays(setup) {
+  const startPressures = sim.startPressuresPtr();  // first: it may grow the heap
   const heap = M.HEAPU8.buffer, n = setup.count, nb = setup.boundaryCount, dim = setup.dimension;
   const model = (k) => {
     const ptr = sim.boundaryModelPtr(k);
@@ -98,6 +99,7 @@ function gpuArrays(setup) {
     velocities: new Float32Array(heap, sim.velocitiesPtr(), n * dim),
     densities: new Float32Array(heap, sim.densitiesPtr(), n),
     ids: new Uint32Array(heap, sim.idsPtr(), n),
+    startPressures: new Float32Array(heap, startPressures, n),
     boundary: new Float32Array(heap, sim.boundaryPtr(), nb * dim),
     volume: model(0), restFluidPart: model(1), gain: model(2), hydrostaticOffset: model(3),
   };
@@ -120,10 +122,10 @@ function chooseBackend(fresh) {
       gpuSim.destroy();
       gpuSim = null;
       sim.reset();
-      backendNotice = `WebGPU runs WCSPH and PBF so far; ${missing}: restarted on WebAssembly`;
+      backendNotice = `WebGPU runs WCSPH, PBF and DFSPH so far; ${missing}: restarted on WebAssembly`;
       return 'restarted';
     }
-    backendNotice = `WebGPU runs WCSPH and PBF so far; ${missing}: running on WebAssembly`;
+    backendNotice = `WebGPU runs WCSPH, PBF and DFSPH so far; ${missing}: running on WebAssembly`;
     return;
   }
   backendNotice = '';
@@ -258,7 +260,7 @@ async function gpuFrame(hdr, positions, field, capacity) {
   hdr[layout.fieldId] = config.field;
   hdr[layout.stepsDone] = r.steps;
   hdr[layout.advanceMs] = ms;
-  if (r.iterations) hdr[layout.solverIterations] = r.iterations.most;  // the batch's most, PBF
+  if (r.iterations) hdr[layout.solverIterations] = r.iterations.most;  // the batch's most: PBF, DFSPH's density solve
   hdr[layout.failed] = r.failure ? 1 : 0;
   hdr[layout.dimension] = dim;
   hdr[layout.generation] = generation;

@@ -88,17 +88,24 @@ void hydrostatic_start_density(World<D>& w) {
     });
 }
 
-/// Sets every fluid particle's pressure to its hydrostatic start, p_i = rho0 |g| d (Pa), in blocks on the
-/// floor whose sides lie on walls, else 0: the warm start of a projection solver's first step. A block with a
-/// free side (a dam break's column) is not hydrostatic at t = 0+, as its pressure vanishes on that face, and
-/// its full hydrostatic pressure beside the face blows the face's particles out (docs/solvers.md).
+/// Writes every owned fluid particle's hydrostatic start pressure, p_i = rho0 |g| d (Pa), into out[i] in
+/// blocks on the floor whose sides lie on walls, else 0: the warm start of a projection solver's first step.
+/// A block with a free side (a dam break's column) is not hydrostatic at t = 0+, as its pressure vanishes on
+/// that face, and its full hydrostatic pressure beside the face blows the face's particles out
+/// (docs/solvers.md).
 template <int D>
-void hydrostatic_start_pressure(World<D>& w) {
+void hydrostatic_start_pressures(World<D>& w, float* out) {
     const float rho0 = w.c.rest_density, g = length(w.c.gravity);
     parallel_for(*w.jobs, w.owned_count(), kGrain, [&](size_t b, size_t e) {
-        for (size_t i = b; i < e; ++i) w.fluid.p[i] = 0.0f;
+        for (size_t i = b; i < e; ++i) out[i] = 0.0f;
     });
-    for_each_block_depth(w, true, [&](size_t i, float depth, float) { w.fluid.p[i] = rho0 * g * depth; });
+    for_each_block_depth(w, true, [&](size_t i, float depth, float) { out[i] = rho0 * g * depth; });
+}
+
+/// Sets every fluid particle's pressure to its hydrostatic start (hydrostatic_start_pressures).
+template <int D>
+void hydrostatic_start_pressure(World<D>& w) {
+    hydrostatic_start_pressures(w, w.fluid.p.data());
 }
 
 }  // namespace rivulet

@@ -1,7 +1,8 @@
 // The WebGPU compute backend: steps a scene that the C++ core (WebAssembly) loaded, validated and sampled,
 // with the particles on the GPU. The core's gpuSetupJson() gives every constant and the initial state; the
-// GPU runs the grid sort, the WCSPH or PBF passes and the diagnostics; one readback per batch (one animation
-// frame) brings back the dt log, the stats, PBF's iteration counts and the frame to draw.
+// GPU runs the grid sort, the WCSPH, PBF or DFSPH passes and the diagnostics; one readback per batch (one
+// animation frame) brings back the dt log, the stats, the iterative solvers' iteration counts and the frame to
+// draw.
 //
 //     const gpu = await openDevice();
 //     const why = unsupported(setup);                      // "" when the GPU path runs this definition
@@ -11,6 +12,7 @@ import { WG, MAX_BATCH, P, encodeDispatches } from './common.js';
 import { GridSort } from './grid.js';
 import { WcsphPasses, FAILURE } from './wcsph.js';
 import { PbfPasses, SOLVE_BYTES } from './pbf.js';
+import { DfsphPasses, DFSPH_SOLVE_BYTES, DFSPH_BATCH_OFFSET } from './dfsph.js';
 import { StatsPasses, GPU_FIELDS } from './stats.js';
 
 export { openDevice } from './device.js';
@@ -19,12 +21,13 @@ export { GPU_FIELDS };
 /// What the GPU path does not run for a definition (setup from gpuSetupJson()), as one phrase, or "".
 export function unsupported(setup) {
   const missing = [];
-  const solver = setup.solver.name, wcsph = solver === 'wcsph';
-  if (!wcsph && solver !== 'pbf') missing.push(`solver ${solver}`);
+  const solver = setup.solver.name, wcsph = solver === 'wcsph', dfsph = solver === 'dfsph';
+  if (!wcsph && !dfsph && solver !== 'pbf') missing.push(`solver ${solver}`);
+  if (dfsph && setup.solver.pressureGradient !== 'symmetric') missing.push(`solver.pressure_gradient = ${setup.solver.pressureGradient}`);
   if (setup.viscosity.model === 'laminar') missing.push('laminar viscosity');
   if (setup.viscosity.model === 'none') missing.push('viscosity model none');
-  // PBF smooths the velocities in its own step (as the core's); WCSPH's XSPH drift is not ported.
-  if (wcsph && setup.viscosity.xsph > 0) missing.push('XSPH (fluid.viscosity.xsph)');
+  // PBF smooths the velocities in its own step (as the core's); WCSPH's and DFSPH's XSPH drift is not ported.
+  if (solver !== 'pbf' && setup.viscosity.xsph > 0) missing.push('XSPH (fluid.viscosity.xsph)');
   if (setup.surfaceTension > 0) missing.push('surface tension');
   if (wcsph && !setup.wallDensity) missing.push('walls without their own density');
   return missing.join(', ');
@@ -32,8 +35,9 @@ export function unsupported(setup) {
 
 const STATE_BYTES = 32, STATS_BYTES = 32, LOG_BYTES = MAX_BATCH * 4;
 
-/// One scene on the GPU. `arrays`: positions, velocities (count * dim), densities, ids (count), boundary
-/// positions (boundaryCount * dim) and the boundary model (volume, restFluidPart, gain, hydrostaticOffset).
+/// One scene on the GPU. `arrays`: positions, velocities (count * dim), densities, ids, startPressures
+/// (count; the core's Simulation::start_pressures, for DFSPH), boundary positions (boundaryCount * dim) and
+/// the boundary model (volume, restFluidPart, gain, hydrostaticOffset).
 /// With delta-SPH the densities are the state the GPU continues from (at step 0 the core's hydrostatic
 /// start density); with summation density they are recomputed.
 export class GpuSimulation {
@@ -46,7 +50,7 @@ export class GpuSimulation {
     this.step = setup.step;
     this.lastDt = 0;
     this.failure = null;
-    this.iterations = null;  // PBF: the last batch's iteration counts
+    this.iterations = null;  // PBF, DFSPH: the last batch's iteration counts
     const dim = this.dim, n = this.n;
     // The grid covers the domain, the wall layers and a margin of one support radius, cells H wide.
     const H = setup.supportRadius;
@@ -82,26 +86,35 @@ export class GpuSimulation {
     this.statsPasses = new StatsPasses(device, dim, b, n);
     this.wcsph = null;
     this.pbf = null;
+    this.dfsph = null;
     this.setConstants(setup);
     this.upload(arrays);
-    // The initial state's densities (and WCSPH's pressures), as the core has them at step 0.
+    // The initial state's densities (and WCSPH's pressures, DFSPH's warm start), as the core has them.
     device.queue.writeBuffer(b.params, 0, this.paramData);
     const enc = device.createCommandEncoder();
-    this.grid.encode(enc);
+    if (this.dfsph) this.dfsph.start(enc, this.grid, arrays.startPressures);
+    else this.grid.encode(enc);
     if (this.pbf) encodeDispatches(enc, this.pbf.densityOnly, 'count');
-    else this.wcsph.encode(enc, false, this.wcsph.densityOnly);
+    else if (!this.dfsph) this.wcsph.encode(enc, false, this.wcsph.densityOnly);
     device.queue.submit([enc.finish()]);
   }
 
-  /// The solver's passes for `name` ('wcsph' or 'pbf'), made at the first use and kept across runtime
-  /// switches; this.pbf is null while WCSPH steps.
+  /// The solver's passes for `name` ('wcsph', 'pbf' or 'dfsph'), made at the first use and kept across
+  /// runtime switches; this.pbf and this.dfsph are null while another solver steps. A switch to DFSPH starts
+  /// its warm starts and step limit afresh, as the core's new solver does.
   useSolver(name) {
+    this.pbf = null;
+    const was = this.dfsph;
+    this.dfsph = null;
     if (name === 'pbf') {
       this.pbfPasses ||= new PbfPasses(this.device, this.dim, this.b, this.n, this.nb);
       this.pbf = this.pbfPasses;
+    } else if (name === 'dfsph') {
+      this.dfsphPasses ||= new DfsphPasses(this.device, this.dim, this.b, this.n, this.nb);
+      if (!was) this.dfsphPasses.reset();
+      this.dfsph = this.dfsphPasses;
     } else {
       this.wcsph ||= new WcsphPasses(this.device, this.dim, this.b, this.n, this.nb, this.cells);
-      this.pbf = null;
     }
   }
 
@@ -129,6 +142,7 @@ export class GpuSimulation {
     f[P.density] = setup.densityDiffusion;
     this.useSolver(setup.solver.name);
     if (this.pbf) this.pbf.setConstants(setup, f, u, P);
+    if (this.dfsph) this.dfsph.setConstants(setup, f, u, P);
     this.setup = setup;
     this.paramsDirty = true;
   }
@@ -199,7 +213,8 @@ export class GpuSimulation {
   /// Takes up to `steps` steps (at most MAX_BATCH; none once failed), computes the stats and the field
   /// `field` (a rivulet::Field number; the GPU's fields: GPU_FIELDS, others pack the pressure) and reads
   /// them back. Resolves to {steps, time, step, dt, stats, packed (positions then field, a copy), failure,
-  /// iterations (PBF: {most, short, mean, encoded} of the last batch that took steps, else null)}.
+  /// iterations (PBF and DFSPH: {most, short, mean, encoded} of the last batch that took steps, DFSPH's for
+  /// its density solve with its divergence solve's in `divergence`; else null)}.
   async run(steps, field) {
     const device = this.device, b = this.b, n = this.n;
     const k = this.failure ? 0 : Math.max(0, Math.min(MAX_BATCH, steps | 0));
@@ -207,11 +222,13 @@ export class GpuSimulation {
     device.queue.writeBuffer(b.params, 0, this.paramData);
     this.paramsDirty = false;
     device.queue.writeBuffer(b.state, 4, new Uint32Array([0]));  // steps of this batch
-    const pbf = this.pbf;
+    const pbf = this.pbf, dfsph = this.dfsph;
     if (pbf) device.queue.writeBuffer(pbf.own.solve, 0, new Uint32Array(SOLVE_BYTES / 4));
+    if (dfsph) dfsph.resetBatch();
     const enc = device.createCommandEncoder();
     for (let s = 0; s < k; ++s) {
       if (pbf) pbf.encode(enc, this.grid);
+      else if (dfsph) dfsph.encode(enc, this.grid);
       else {
         this.grid.encode(enc);
         this.wcsph.encode(enc, this.f32[P.density] > 0);
@@ -223,6 +240,7 @@ export class GpuSimulation {
     enc.copyBufferToBuffer(b.stats, 0, this.staging, o, STATS_BYTES); o += STATS_BYTES;
     enc.copyBufferToBuffer(b.dtLog, 0, this.staging, o, LOG_BYTES); o += LOG_BYTES;
     if (pbf) enc.copyBufferToBuffer(pbf.own.solve, 0, this.staging, o, SOLVE_BYTES);
+    if (dfsph) enc.copyBufferToBuffer(dfsph.own.solve, DFSPH_BATCH_OFFSET, this.staging, o, DFSPH_SOLVE_BYTES - DFSPH_BATCH_OFFSET);
     o += SOLVE_BYTES;
     enc.copyBufferToBuffer(b.packed, 0, this.staging, o, n * (this.dim + 1) * 4);
     device.queue.submit([enc.finish()]);
@@ -247,7 +265,10 @@ export class GpuSimulation {
       this.iterations = { most: solve[2], short: solve[3], mean: solve[5] ? solve[4] / solve[5] : 0, encoded: pbf.iterations };
       pbf.adapt(solve);
     }
-    const iterations = pbf ? this.iterations : null;
+    if (dfsph && taken > 0) {
+      this.iterations = dfsph.adapt(new Uint32Array(bytes, STATE_BYTES + STATS_BYTES + LOG_BYTES, SOLVE_BYTES / 4).slice());
+    }
+    const iterations = pbf || dfsph ? this.iterations : null;
     const packed = new Float32Array(bytes, STATE_BYTES + STATS_BYTES + LOG_BYTES + SOLVE_BYTES, n * (this.dim + 1)).slice();
     const result = {
       steps: taken, time: this.time, step: this.step, dt: this.lastDt, packed, failure: this.failure, iterations,
@@ -306,6 +327,7 @@ export class GpuSimulation {
   destroy() {
     for (const x of Object.values(this.b)) x.destroy();
     this.pbfPasses?.destroy();
+    this.dfsphPasses?.destroy();
     this.staging.destroy();
   }
 }

@@ -11,10 +11,10 @@ export const WG_REDUCE = 256;
 /// Steps one batch (one submit) may take: the length of the per-step dt log.
 export const MAX_BATCH = 1024;
 
-/// Float slots of the parameter block (14 rows of 4; u32 rows are written through a Uint32Array view).
+/// Float slots of the parameter block (16 rows of 4; u32 rows are written through a Uint32Array view).
 export const P = {
   gridMin: 0, gridDims: 4, gravity: 8, lower: 12, upper: 16, pointer: 20, pointerVel: 24, counts: 28, eos: 32,
-  visc: 36, step: 40, misc: 44, density: 48, pbf: 52, size: 56,
+  visc: 36, step: 40, misc: 44, density: 48, pbf: 52, dfsph: 56, dfsphInt: 60, size: 64,
 };
 
 /// The WGSL prelude for dimension `dim`: the Params struct at group 0 binding 0, the kernel and the grid.
@@ -36,6 +36,8 @@ struct Params {
   misc: vec4<u32>,       // displayed field, solver.min_iterations, solver.max_iterations, 0
   density: vec4<f32>,    // delta-SPH coefficient delta (0: summation density), 0, 0, 0
   pbf: vec4<f32>,        // PBF: solver.max_density_error, eps (m^D), eps_v (m/s), XSPH coefficient
+  dfsph: vec4<f32>,      // DFSPH: solver.max_density_error, solver.max_divergence_error, chebyshev rho^2, alpha's guard
+  dfsphInt: vec4<u32>,   // DFSPH: free-surface neighbour count, solver.adaptive_dt (1 or 0), 0, 0
 }
 @group(0) @binding(0) var<uniform> P: Params;
 

@@ -61,9 +61,11 @@ export const reducePartials = (groups) => /* wgsl */ `
 
 /// WGSL `fn decide(r)`: the step's decision from the reduced maxima r = (|v|^2, |a|^2, compression, a
 /// non-finite acceleration): a failure code, or dt from the force condition and the CFL condition
-/// cfl h / (signalSpeed + v_max) (signalSpeed a WGSL expression: c0 for WCSPH, 0 for PBF), logged (needs
-/// `state` and `dtLog`).
-export const stepDecision = (signalSpeed) => /* wgsl */ `
+/// cfl h / max(signalSpeed + v_max, pressureSpeed) (WGSL expressions: signalSpeed c0 for WCSPH, 0 for PBF
+/// and DFSPH; pressureSpeed sqrt(|g| H) for DFSPH, pressure_solver.h), at most `limit` (a WGSL expression, s),
+/// logged (needs `state` and `dtLog`); `accepted`: WGSL statements run for a step that goes ahead, with
+/// `dtFree` the step before the limit.
+export const stepDecision = (signalSpeed, { pressureSpeed = '0.0', limit = '', accepted = '' } = {}) => /* wgsl */ `
 fn decide(r: vec4<f32>) {
   if (state.code != 0u) { return; }
   // A particle left the domain in the last step (undone by the undo pass): stop here.
@@ -77,8 +79,10 @@ fn decide(r: vec4<f32>) {
   let h = P.upper.w;
   var dt = P.step.z;
   if (amax > 0.0) { dt = min(dt, 0.25 * sqrt(h / amax)); }
-  let speed = ${signalSpeed} + vmax;
+  let speed = max(${signalSpeed} + vmax, ${pressureSpeed});
   if (speed > 0.0) { dt = min(dt, P.step.x * h / speed); }
+  let dtFree = dt;
+  ${limit ? `dt = min(dt, ${limit});` : ''}
   state.vmax = vmax;
   state.amax = amax;
   state.errmax = r.z;
@@ -88,6 +92,7 @@ fn decide(r: vec4<f32>) {
   if (dt < P.step.y) { state.code = ${FAILURE.dt}u; return; }
   dtLog[min(state.steps, ${MAX_BATCH - 1}u)] = dt;
   state.steps = state.steps + 1u;
+  ${accepted}
 }`;
 
 /// WGSL `fn summationDensity(xi)`: (rho, neighbour count without the particle itself) at xi by kernel
