@@ -22,8 +22,8 @@ export const presets = {
 
 /// GPU-sized presets: the page opens a scene with these instead when it steps on the WebGPU backend with a
 /// hardware adapter (presetKind). About 40k fluid particles in 2D and 100k in 3D (the counts: docs/web.md),
-/// with DFSPH as the small presets. pressure_wave_2d stays on WCSPH; scenes the GPU does not run
-/// (drop_zero_g_2d: surface tension) and the small 3D dam break keep the presets above.
+/// with DFSPH as the small presets. pressure_wave_2d stays on WCSPH; drop_zero_g_2d and the small 3D dam break
+/// keep the presets above.
 export const gpuPresets = {
   dam_break_2d: { particle_spacing: '0.001', 'solver.name': dfsph },
   double_dam_break_2d: { particle_spacing: '0.0017', 'solver.name': dfsph },

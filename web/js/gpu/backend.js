@@ -14,6 +14,7 @@ import { WcsphPasses, FAILURE } from './wcsph.js';
 import { PbfPasses, SOLVE_BYTES } from './pbf.js';
 import { DfsphPasses, DFSPH_SOLVE_BYTES, DFSPH_BATCH_OFFSET } from './dfsph.js';
 import { StatsPasses, GPU_FIELDS } from './stats.js';
+import { SurfaceTensionPasses } from './surface_tension.js';
 
 export { openDevice } from './device.js';
 export { GPU_FIELDS };
@@ -24,11 +25,8 @@ export function unsupported(setup) {
   const solver = setup.solver.name, wcsph = solver === 'wcsph', dfsph = solver === 'dfsph';
   if (!wcsph && !dfsph && solver !== 'pbf') missing.push(`solver ${solver}`);
   if (dfsph && setup.solver.pressureGradient !== 'symmetric') missing.push(`solver.pressure_gradient = ${setup.solver.pressureGradient}`);
-  if (setup.viscosity.model === 'laminar') missing.push('laminar viscosity');
-  if (setup.viscosity.model === 'none') missing.push('viscosity model none');
   // PBF smooths the velocities in its own step (as the core's); WCSPH's and DFSPH's XSPH drift is not ported.
   if (solver !== 'pbf' && setup.viscosity.xsph > 0) missing.push('XSPH (fluid.viscosity.xsph)');
-  if (setup.surfaceTension > 0) missing.push('surface tension');
   if (wcsph && !setup.wallDensity) missing.push('walls without their own density');
   return missing.join(', ');
 }
@@ -140,6 +138,11 @@ export class GpuSimulation {
     f[P.visc + 2] = setup.kernelSigma;
     f.set([setup.solver.cfl, setup.solver.dtMin, setup.solver.dtMax, setup.solver.blowupDensityError], P.step);
     f[P.density] = setup.densityDiffusion;
+    f[P.density + 1] = { artificial: 0, laminar: 1, none: 2 }[setup.viscosity.model];
+    f[P.density + 2] = setup.viscosity.kinematic;
+    f[P.density + 3] = setup.surfaceTension;
+    if (setup.surfaceTension > 0) this.surfacePasses ||= new SurfaceTensionPasses(this.device, dim, this.b, this.n);
+    this.surface = setup.surfaceTension > 0 ? this.surfacePasses : null;
     this.useSolver(setup.solver.name);
     if (this.pbf) this.pbf.setConstants(setup, f, u, P);
     if (this.dfsph) this.dfsph.setConstants(setup, f, u, P);
@@ -227,11 +230,12 @@ export class GpuSimulation {
     if (dfsph) dfsph.resetBatch();
     const enc = device.createCommandEncoder();
     for (let s = 0; s < k; ++s) {
-      if (pbf) pbf.encode(enc, this.grid);
-      else if (dfsph) dfsph.encode(enc, this.grid);
+      if (pbf) pbf.encode(enc, this.grid, this.surface);
+      else if (dfsph) dfsph.encode(enc, this.grid, this.surface);
       else {
         this.grid.encode(enc);
-        this.wcsph.encode(enc, this.f32[P.density] > 0);
+        const continuity = this.f32[P.density] > 0;
+        this.wcsph.encode(enc, continuity, continuity ? this.wcsph.continuity : this.wcsph.summation, this.surface);
       }
     }
     this.statsPasses.encode(enc);
@@ -328,6 +332,7 @@ export class GpuSimulation {
     for (const x of Object.values(this.b)) x.destroy();
     this.pbfPasses?.destroy();
     this.dfsphPasses?.destroy();
+    this.surfacePasses?.destroy();
     this.staging.destroy();
   }
 }

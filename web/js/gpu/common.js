@@ -34,7 +34,8 @@ struct Params {
   visc: vec4<f32>,       // alpha, boundary alpha, kernel sigma, pointer follow rate (1/s)
   step: vec4<f32>,       // cfl, dt_min, dt_max, blow-up density error
   misc: vec4<u32>,       // displayed field, solver.min_iterations, solver.max_iterations, 0
-  density: vec4<f32>,    // delta-SPH coefficient delta (0: summation density), 0, 0, 0
+  density: vec4<f32>,    // delta-SPH coefficient delta (0: summation density), viscosity model (0 artificial,
+                         // 1 laminar, 2 none), laminar kinematic viscosity nu (m^2/s), surface tension gamma
   pbf: vec4<f32>,        // PBF: solver.max_density_error, eps (m^D), eps_v (m/s), XSPH coefficient
   dfsph: vec4<f32>,      // DFSPH: solver.max_density_error, solver.max_divergence_error, chebyshev rho^2, alpha's guard
   dfsphInt: vec4<u32>,   // DFSPH: free-surface neighbour count, solver.adaptive_dt (1 or 0), 0, 0
@@ -95,6 +96,24 @@ fn eosPressure(rho: f32) -> f32 {
   }
   if (P.eos.w > 0.5 && p < 0.0) { return 0.0; }
   return p;
+}
+
+// The fluid viscosity's acceleration on i from neighbour j (world_forces.cpp) for x_ij = d, v_ij, r^2, F_ij and
+// the two densities: Monaghan's (1992) artificial viscosity on approaching pairs (alpha = P.visc.x), or
+// Morris, Fox & Zhu's (1997) laminar term m nu (rho_i + rho_j) / (rho_i rho_j) (x_ij . grad W) / (r^2 + 0.01 h^2)
+// v_ij (viscosity_morris1997.h), or none.
+fn fluidViscosity(d: vec3<f32>, vij: vec3<f32>, r2: f32, F: f32, rhoI: f32, rhoJ: f32) -> vec3<f32> {
+  let h = P.upper.w;
+  let m = P.gravity.w;
+  let model = P.density.y;
+  if (model > 1.5) { return vec3<f32>(0.0); }
+  if (model > 0.5) {
+    return vij * (m * P.density.z * (rhoI + rhoJ) / (rhoI * rhoJ) * (r2 * F) / (r2 + 0.01 * h * h));
+  }
+  let vx = dot(vij, d);
+  if (vx >= 0.0) { return vec3<f32>(0.0); }
+  let fluidVisc = -P.visc.x * P.eos.y * h * m;
+  return d * -(fluidVisc * vx * F / ((r2 + 0.01 * h * h) * (0.5 * (rhoI + rhoJ))));
 }
 
 fn cellCoord(x: vec3<f32>) -> vec3<i32> {

@@ -6,7 +6,8 @@
 //               alpha_i = rho_i / ((g_f + 2 g_b) . (g_f + g_b) + sum_j |m grad W_ij|^2), the walls' hydrostatic
 //               push sum_b V_b max(rho0 g . (x_b - x_i), -p_i) grad W_ib with the last step's p_i, and the
 //               divergence solve's warm start kappa^v_i >= 0 (in full)
-//   forces      gravity, Monaghan's artificial viscosity, the pointer force; per workgroup the largest |v|^2,
+//   forces      gravity, the fluid viscosity (artificial or laminar), the walls' artificial viscosity, the
+//               pointer force; per workgroup the largest |v|^2,
 //               |a|^2, compression, non-finite accelerations, and the fluid's extent along gravity
 //   finish      dt = min(dt_max, 0.25 sqrt(h / a_max), cfl h / max(v_max, sqrt(|g| H)), the convergence
 //               limit of convergence_dt.h), the blow-up tests, the dt log; the divergence solve starts
@@ -251,17 +252,13 @@ fn forceOf(i: u32) -> vec4<f32> {
   let rho0 = P.eos.x;
   let c0 = P.eos.y;
   let eps = 0.01 * h * h;
-  let fluidVisc = -P.visc.x * c0 * h * m;
   let wallVisc = -P.visc.y * c0 * h * rho0;
-  var a = vec3<f32>(0.0);
+  // Surface tension's acceleration, when on, is already in acc (surface_tension.js).
+  var a = select(vec3<f32>(0.0), acc[i].xyz, P.density.w > 0.0);
   ${neighbourLoop('xi', fluidBase, `
     let d = xi - pos[j].xyz;
     let r2 = dot(d, d);
-    if (r2 < H2 && r2 > 0.0) {
-      // Artificial viscosity, approaching pairs only.
-      let vx = dot(vi - vel[j].xyz, d);
-      if (vx < 0.0) { a -= d * (fluidVisc * vx * kernelF(sqrt(r2)) / ((r2 + eps) * (0.5 * (rhoI + rhoP[j].x)))); }
-    }`)}
+    if (r2 < H2 && r2 > 0.0) { a += fluidViscosity(d, vi - vel[j].xyz, r2, kernelF(sqrt(r2)), rhoI, rhoP[j].x); }`)}
   if (P.visc.y > 0.0) {
     ${neighbourLoop('xi', wallBase, `
       let q = bpos[j];
@@ -711,14 +708,17 @@ ${stateStruct(false)}
     return out;
   }
 
-  /// Records one step (the grid build included) into `encoder`; `grid`: the GridSort.
-  encode(encoder, grid) {
+  /// Records one step (the grid build included) into `encoder`; `grid`: the GridSort; `surface`: the
+  /// SurfaceTensionPasses to run after the density pass, or null.
+  encode(encoder, grid, surface = null) {
     const b = this.b, own = this.own, bytes = this.n * 16;
     grid.encode(encoder);
     run(encoder, [this.reorder]);
     encoder.copyBufferToBuffer(b.posSorted, 0, own.kap, 0, bytes);
     encoder.copyBufferToBuffer(b.vel, 0, own.vOld, 0, bytes);
-    run(encoder, this.head);
+    run(encoder, this.head.slice(0, 1));
+    surface?.encode(encoder);
+    run(encoder, this.head.slice(1));
     this.solve(encoder, 0, this.iterations.divergence);
     run(encoder, [this.between]);
     this.solve(encoder, 1, this.iterations.density);

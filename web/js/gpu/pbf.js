@@ -128,18 +128,14 @@ fn forceOf(i: u32) -> vec4<f32> {
   let rho0 = P.eos.x;
   let c0 = P.eos.y;
   let eps = 0.01 * h * h;
-  let fluidVisc = -P.visc.x * c0 * h * m;
   let wallVisc = -P.visc.y * c0 * h * rho0;
   let gravity = P.gravity.xyz;
-  var a = vec3<f32>(0.0);
+  // Surface tension's acceleration, when on, is already in acc (surface_tension.js).
+  var a = select(vec3<f32>(0.0), acc[i].xyz, P.density.w > 0.0);
   ${neighbourLoop('xi', fluidBase, `
     let d = xi - pos[j].xyz;
     let r2 = dot(d, d);
-    if (r2 < H2 && r2 > 0.0) {
-      // Artificial viscosity, approaching pairs only.
-      let vx = dot(vi - vel[j].xyz, d);
-      if (vx < 0.0) { a -= d * (fluidVisc * vx * kernelF(sqrt(r2)) / ((r2 + eps) * (0.5 * (rhoI + rhoP[j].x)))); }
-    }`)}
+    if (r2 < H2 && r2 > 0.0) { a += fluidViscosity(d, vi - vel[j].xyz, r2, kernelF(sqrt(r2)), rhoI, rhoP[j].x); }`)}
   var hydro = vec3<f32>(0.0);
   ${neighbourLoop('xi', wallBase, `
     let q = bpos[j];
@@ -527,11 +523,14 @@ ${stateStruct(false)}
     else if (steps > 0) this.iterations = Math.max(lo, Math.min(this.iterations, Math.max(2 * most + 2, Math.ceil(0.75 * this.iterations))));
   }
 
-  /// Records one step (both grid builds included) into `encoder`; `grid`: the GridSort.
-  encode(encoder, grid) {
+  /// Records one step (both grid builds included) into `encoder`; `grid`: the GridSort; `surface`: the
+  /// SurfaceTensionPasses to run after the density pass, or null.
+  encode(encoder, grid, surface = null) {
     const b = this.b, own = this.own, bytes = this.n * 16;
     grid.encode(encoder);
-    run(encoder, this.start);
+    run(encoder, this.start.slice(0, 1));
+    surface?.encode(encoder);
+    run(encoder, this.start.slice(1));
     grid.encode(encoder);
     run(encoder, [this.reorder]);
     encoder.copyBufferToBuffer(b.posSorted, 0, b.acc, 0, bytes);

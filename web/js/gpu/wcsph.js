@@ -5,7 +5,8 @@
 //                delta > 0), p_i = EoS(rho_i); neighbour count for display
 //   wallDensity  rho_b = rho0 + s_b (m sum_j W_bj - rest part_b) + offset_b, p_b = max(EoS(rho_b), 0) where
 //                rho_b > rho0, stored as s_b p_b / rho_b^2
-//   forces       gravity, Monaghan's artificial viscosity (fluid and walls, the 0.01 h^2 term), the
+//   forces       gravity, the fluid viscosity (Monaghan's artificial one with its 0.01 h^2 term, Morris's
+//                laminar one, or none) and the walls' artificial viscosity, the
 //                symmetric pressure force with the walls' own pressure, the pointer force
 //                (and per workgroup the largest |v|^2, |a|^2 and compression, non-finite accelerations)
 //   finish       dt = min(dt_max, 0.25 sqrt(h / a_max), cfl h / (c0 + v_max)), the blow-up tests, the dt log
@@ -79,6 +80,8 @@ fn decide(r: vec4<f32>) {
   let h = P.upper.w;
   var dt = P.step.z;
   if (amax > 0.0) { dt = min(dt, 0.25 * sqrt(h / amax)); }
+  // The viscous diffusion condition of laminar viscosity: dt <= 0.125 h^2 / nu.
+  if (P.density.y > 0.5 && P.density.y < 1.5 && P.density.z > 0.0) { dt = min(dt, 0.125 * h * h / P.density.z); }
   let speed = max(${signalSpeed} + vmax, ${pressureSpeed});
   if (speed > 0.0) { dt = min(dt, P.step.x * h / speed); }
   let dtFree = dt;
@@ -203,9 +206,9 @@ fn forceOf(i: u32) -> vec4<f32> {
   let rho0 = P.eos.x;
   let c0 = P.eos.y;
   let eps = 0.01 * h * h;
-  let fluidVisc = -P.visc.x * c0 * h * m;
   let wallVisc = -P.visc.y * c0 * h * rho0;
-  var a = vec3<f32>(0.0);
+  // Surface tension's acceleration, when on, is already in acc (surface_tension.js).
+  var a = select(vec3<f32>(0.0), acc[i].xyz, P.density.w > 0.0);
   ${neighbourLoop('xi', fluidBase, `
     let d = xi - pos[j].xyz;
     let r2 = dot(d, d);
@@ -213,11 +216,7 @@ fn forceOf(i: u32) -> vec4<f32> {
       let F = kernelF(sqrt(r2));
       let rj = rhoP[j];
       // Monaghan (1992) symmetric pressure force.
-      var w = -m * F * (termI + rj.y / (rj.x * rj.x));
-      // Artificial viscosity, approaching pairs only.
-      let vx = dot(vi - vel[j].xyz, d);
-      if (vx < 0.0) { w -= fluidVisc * vx * F / ((r2 + eps) * (0.5 * (ri.x + rj.x))); }
-      a += d * w;
+      a += d * (-m * F * (termI + rj.y / (rj.x * rj.x))) + fluidViscosity(d, vi - vel[j].xyz, r2, F, ri.x, rj.x);
     }`)}
   ${neighbourLoop('xi', wallBase, `
     let q = bpos[j];
@@ -359,8 +358,11 @@ ${stateStruct(false)}
     this.densityOnly = this.continuity.slice(0, 1);
   }
 
-  /// Records one step's passes (after the grid build) into `encoder`; `continuity`: delta > 0.
-  encode(encoder, continuity, passes = continuity ? this.continuity : this.summation) {
-    encodeDispatches(encoder, passes, 'count');
+  /// Records one step's passes (after the grid build) into `encoder`; `continuity`: delta > 0; `surface`: the
+  /// SurfaceTensionPasses to run after the density pass, or null.
+  encode(encoder, continuity, passes = continuity ? this.continuity : this.summation, surface = null) {
+    encodeDispatches(encoder, passes.slice(0, 1), 'count');
+    surface?.encode(encoder);
+    encodeDispatches(encoder, passes.slice(1), 'count');
   }
 }
