@@ -27,6 +27,8 @@ async function stepped(backend, scene, overrides, steps) {
   const page = await openPage(browser.context, `${server.url}?${query({ scene, ...overrides, backend })}`);
   await page.evaluate(() => window.rivulet.pause());
   await page.evaluate(() => window.rivulet.reset());
+  // The stats come with the frames: wait for the reset's before counting steps from it.
+  await page.waitForFunction(() => window.rivulet.stats().step === 0, null, { timeout: 30000, polling: 50 });
   await page.evaluate((n) => window.rivulet.step(n), steps);
   await page.waitForFunction((n) => window.rivulet.stats().step >= n, steps, { timeout: 60000, polling: 100 });
   const out = await page.evaluate(async () => {

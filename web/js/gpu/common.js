@@ -116,6 +116,24 @@ fn fluidViscosity(d: vec3<f32>, vij: vec3<f32>, r2: f32, F: f32, rhoI: f32, rhoJ
   return d * -(fluidVisc * vx * F / ((r2 + 0.01 * h * h) * (0.5 * (rhoI + rhoJ))));
 }
 
+// The walls' artificial viscosity on i from wall particle b (x_ib = d, the fluid velocity vi, r^2, F_ib, the
+// wall particle's volume V_b): Monaghan's term with boundary_alpha (P.visc.y) on approaching pairs.
+fn wallViscosity(d: vec3<f32>, vi: vec3<f32>, r2: f32, F: f32, volume: f32, rhoI: f32) -> vec3<f32> {
+  let vx = dot(vi, d);
+  if (P.visc.y <= 0.0 || vx >= 0.0) { return vec3<f32>(0.0); }
+  let h = P.upper.w;
+  let wallVisc = -P.visc.y * P.eos.y * h * P.eos.x;
+  return d * -(wallVisc * volume * vx * F / ((r2 + 0.01 * h * h) * rhoI));
+}
+
+// What a forces pass reduces per workgroup for the step's decision: (|v|^2, |a|^2, compression, 1 for a
+// non-finite acceleration).
+fn stepMaxima(a: vec3<f32>, vi: vec3<f32>, rhoI: f32) -> vec4<f32> {
+  let a2 = dot(a, a);
+  if (!finite(a2)) { return vec4<f32>(dot(vi, vi), 0.0, 0.0, 1.0); }
+  return vec4<f32>(dot(vi, vi), a2, max(0.0, rhoI / P.eos.x - 1.0), 0.0);
+}
+
 fn cellCoord(x: vec3<f32>) -> vec3<i32> {
   let c = vec3<i32>(floor((x - P.gridMin.xyz) * P.gridMin.w));
   return clamp(c, vec3<i32>(0), vec3<i32>(P.gridDims.xyz) - vec3<i32>(1));
@@ -150,6 +168,46 @@ export function neighbourLoop(xi, base, body) {
     }
   }`;
 }
+
+/// WGSL: an entry point `main` that writes the sum of `perParticle(i)` (a vec2<f32> function) over each
+/// workgroup's particles to partials[workgroup].xy (needs a `partials` array): an iterative solve's evaluate pass.
+export const sumPerWorkgroup = (perParticle) => /* wgsl */ `
+var<workgroup> tmp: array<vec2<f32>, ${WG}>;
+@compute @workgroup_size(${WG}) fn main(@builtin(global_invocation_id) g: vec3<u32>,
+    @builtin(local_invocation_index) l: u32, @builtin(workgroup_id) wg: vec3<u32>) {
+  tmp[l] = ${perParticle}(g.x);
+  workgroupBarrier();
+  for (var s = ${WG / 2}u; s > 0u; s = s / 2u) {
+    if (l < s) { tmp[l] = tmp[l] + tmp[l + s]; }
+    workgroupBarrier();
+  }
+  if (l == 0u) { partials[wg.x] = vec4<f32>(tmp[0], 0.0, 0.0); }
+}`;
+
+/// WGSL: the start of an iterative solve's check pass, an entry point `main` of WG_REDUCE threads: the sums
+/// of the `groups` partials (compression, residual) reduced, then on thread 0 of a solve still going (needs
+/// `solve` with iter, done, residual, error) the iteration counted (unless `first`), `it`, and the means
+/// `residual` and solve.error over the particles; `body` follows (WGSL statements).
+export const solveCheck = (groups, first, body) => /* wgsl */ `
+var<workgroup> tmp: array<vec2<f32>, ${WG_REDUCE}>;
+@compute @workgroup_size(${WG_REDUCE}) fn main(@builtin(local_invocation_index) l: u32) {
+  var v = vec2<f32>(0.0);
+  for (var k = l; k < ${groups}u; k = k + ${WG_REDUCE}u) { v = v + partials[k].xy; }
+  tmp[l] = v;
+  workgroupBarrier();
+  for (var s = ${WG_REDUCE / 2}u; s > 0u; s = s / 2u) {
+    if (l < s) { tmp[l] = tmp[l] + tmp[l + s]; }
+    workgroupBarrier();
+  }
+  if (l != 0u || solve.done != 0u) { return; }
+  ${first ? '' : 'solve.iter = solve.iter + 1u;'}
+  let it = solve.iter;
+  let count = f32(max(P.counts.x, 1u));
+  let residual = tmp[0].y / count;
+  solve.residual = residual;
+  solve.error = tmp[0].x / count;
+  ${body}
+}`;
 
 /// A compute pipeline from `code` and `entry`, with its own (auto) bind group layout.
 export function pipeline(device, code, entry, label) {

@@ -39,7 +39,7 @@
 //     d.encode(encoder, grid);              // one step, grid build included
 //     d.resetBatch();                       // before a batch's steps
 //     d.adapt(counters);                    // after the batch's readback of the solve block's batch counters
-import { WG, WG_REDUCE, prelude, encodeDispatches, neighbourLoop, pipeline, bindGroup } from './common.js';
+import { WG, WG_REDUCE, prelude, encodeDispatches, neighbourLoop, pipeline, bindGroup, sumPerWorkgroup, solveCheck } from './common.js';
 import { stateStruct, reducePartials, stepDecision, pointerForce } from './wcsph.js';
 import { SOLVE_BYTES } from './pbf.js';
 
@@ -247,12 +247,6 @@ fn forceOf(i: u32) -> vec4<f32> {
   let vi = vel[i].xyz;
   let rhoI = rhoP[i].x;
   let H2 = P.lower.w * P.lower.w;
-  let h = P.upper.w;
-  let m = P.gravity.w;
-  let rho0 = P.eos.x;
-  let c0 = P.eos.y;
-  let eps = 0.01 * h * h;
-  let wallVisc = -P.visc.y * c0 * h * rho0;
   // Surface tension's acceleration, when on, is already in acc (surface_tension.js).
   var a = select(vec3<f32>(0.0), acc[i].xyz, P.density.w > 0.0);
   ${neighbourLoop('xi', fluidBase, `
@@ -264,16 +258,11 @@ fn forceOf(i: u32) -> vec4<f32> {
       let q = bpos[j];
       let d = xi - q.xyz;
       let r2 = dot(d, d);
-      if (r2 < H2 && r2 > 0.0) {
-        let vx = dot(vi, d);
-        if (vx < 0.0) { a -= d * (wallVisc * q.w * vx * kernelF(sqrt(r2)) / ((r2 + eps) * rhoI)); }
-      }`)}
+      if (r2 < H2 && r2 > 0.0) { a += wallViscosity(d, vi, r2, kernelF(sqrt(r2)), q.w, rhoI); }`)}
   }
   a += P.gravity.xyz + pointerAccel(xi, vi);
   acc[i] = vec4<f32>(a, 0.0);
-  let a2 = dot(a, a);
-  if (!finite(a2)) { return vec4<f32>(dot(vi, vi), 0.0, 0.0, 1.0); }
-  return vec4<f32>(dot(vi, vi), a2, max(0.0, rhoI / rho0 - 1.0), 0.0);
+  return stepMaxima(a, vi, rhoI);
 }`, 'main', 'dfsph.forces');
 
     // The step: the core's record_compression before the limit is read, the decision, the divergence
@@ -374,17 +363,7 @@ ${solveStruct}
 @group(0) @binding(6) var<storage, read_write> kap: array<vec4<f32>>;
 @group(0) @binding(7) var<storage, read> solve: Solve;
 @group(0) @binding(8) var<storage, read_write> partials: array<vec4<f32>>;
-var<workgroup> tmp: array<vec2<f32>, ${WG}>;
-@compute @workgroup_size(${WG}) fn main(@builtin(global_invocation_id) g: vec3<u32>,
-    @builtin(local_invocation_index) l: u32, @builtin(workgroup_id) wg: vec3<u32>) {
-  tmp[l] = evaluateOf(g.x);
-  workgroupBarrier();
-  for (var s = ${WG / 2}u; s > 0u; s = s / 2u) {
-    if (l < s) { tmp[l] = tmp[l] + tmp[l + s]; }
-    workgroupBarrier();
-  }
-  if (l == 0u) { partials[wg.x] = vec4<f32>(tmp[0], 0.0, 0.0); }
-}
+${sumPerWorkgroup('evaluateOf')}
 
 // Drho_i/Dt for v*: m sum_j (v*_i - v*_j) . grad W_ij + v*_i . g_b.
 fn densityRate(i: u32, gb: vec3<f32>) -> f32 {
@@ -448,23 +427,7 @@ ${solveStruct}
 @group(0) @binding(1) var<storage, read> partials: array<vec4<f32>>;
 @group(0) @binding(2) var<storage, read_write> solve: Solve;
 @group(0) @binding(3) var<storage, read_write> args: array<u32>;
-var<workgroup> tmp: array<vec2<f32>, ${WG_REDUCE}>;
-@compute @workgroup_size(${WG_REDUCE}) fn main(@builtin(local_invocation_index) l: u32) {
-  var v = vec2<f32>(0.0);
-  for (var k = l; k < ${groups}u; k = k + ${WG_REDUCE}u) { v = v + partials[k].xy; }
-  tmp[l] = v;
-  workgroupBarrier();
-  for (var s = ${WG_REDUCE / 2}u; s > 0u; s = s / 2u) {
-    if (l < s) { tmp[l] = tmp[l] + tmp[l + s]; }
-    workgroupBarrier();
-  }
-  if (l != 0u || solve.done != 0u) { return; }
-  ${first ? '' : 'solve.iter = solve.iter + 1u;'}
-  let it = solve.iter;
-  let count = f32(max(P.counts.x, 1u));
-  let residual = tmp[0].y / count;
-  solve.residual = residual;
-  solve.error = tmp[0].x / count;
+${solveCheck(groups, first, `
   let rho0 = P.eos.x;
   var tolerance = P.dfsph.x * rho0;
   var fewest = P.misc.y;
@@ -488,8 +451,7 @@ var<workgroup> tmp: array<vec2<f32>, ${WG_REDUCE}>;
   if (rho2 > 0.0 && solve.cheb == ${CHEBYSHEV_DELAY}u) { omega = 2.0 / (2.0 - rho2); }
   if (rho2 > 0.0 && solve.cheb > ${CHEBYSHEV_DELAY}u) { omega = 4.0 / (4.0 - rho2 * solve.omega); }
   solve.omega = omega;
-  solve.cheb = solve.cheb + 1u;
-}`;
+  solve.cheb = solve.cheb + 1u;`)}`;
     const checkFirst = pipeline(device, checkCode(true), 'main', 'dfsph.checkFirst');
     const checkNext = pipeline(device, checkCode(false), 'main', 'dfsph.checkNext');
 

@@ -30,7 +30,7 @@
 //     p.setConstants(setup, f32, u32, P);   // into the parameter block's views
 //     p.encode(encoder, grid);   // one step, grid builds included
 //     p.adapt(solve);            // after the batch's readback (the Solve block, SOLVE_BYTES)
-import { WG, WG_REDUCE, MAX_BATCH, prelude, encodeDispatches, neighbourLoop, pipeline, bindGroup } from './common.js';
+import { WG, WG_REDUCE, MAX_BATCH, prelude, encodeDispatches, neighbourLoop, pipeline, bindGroup, sumPerWorkgroup, solveCheck } from './common.js';
 import { stateStruct, maxPerWorkgroup, reducePartials, stepDecision, pointerForce, summationDensity } from './wcsph.js';
 
 /// Bytes of the solve block read back with each batch.
@@ -126,9 +126,6 @@ fn forceOf(i: u32) -> vec4<f32> {
   let h = P.upper.w;
   let m = P.gravity.w;
   let rho0 = P.eos.x;
-  let c0 = P.eos.y;
-  let eps = 0.01 * h * h;
-  let wallVisc = -P.visc.y * c0 * h * rho0;
   let gravity = P.gravity.xyz;
   // Surface tension's acceleration, when on, is already in acc (surface_tension.js).
   var a = select(vec3<f32>(0.0), acc[i].xyz, P.density.w > 0.0);
@@ -143,16 +140,13 @@ fn forceOf(i: u32) -> vec4<f32> {
     let r2 = dot(d, d);
     if (r2 < H2 && r2 > 0.0) {
       let F = kernelF(sqrt(r2));
-      let vx = dot(vi, d);
-      if (P.visc.y > 0.0 && vx < 0.0) { a -= d * (wallVisc * q.w * vx * F / ((r2 + eps) * rhoI)); }
+      a += wallViscosity(d, vi, r2, F, q.w, rhoI);
       let dp = max(rho0 * dot(gravity, q.xyz - xi), 0.0);
       if (dp > 0.0) { hydro += d * (F * q.w * dp); }
     }`)}
   a += gravity - hydro * (rho0 / (rhoI * rhoI)) + pointerAccel(xi, vi);
   acc[i] = vec4<f32>(a, 0.0);
-  let a2 = dot(a, a);
-  if (!finite(a2)) { return vec4<f32>(dot(vi, vi), 0.0, 0.0, 1.0); }
-  return vec4<f32>(dot(vi, vi), a2, max(0.0, rhoI / rho0 - 1.0), 0.0);
+  return stepMaxima(a, vi, rhoI);
 }`, 'main', 'pbf.forces');
 
     const finish = pipeline(device, `${pre}
@@ -218,17 +212,7 @@ ${stateStruct(false)}
 @group(0) @binding(5) var<storage, read_write> rhoP: array<vec2<f32>>;
 @group(0) @binding(6) var<storage, read_write> lam: array<vec2<f32>>;
 @group(0) @binding(7) var<storage, read_write> partials: array<vec4<f32>>;
-var<workgroup> tmp: array<vec2<f32>, ${WG}>;
-@compute @workgroup_size(${WG}) fn main(@builtin(global_invocation_id) g: vec3<u32>,
-    @builtin(local_invocation_index) l: u32, @builtin(workgroup_id) wg: vec3<u32>) {
-  tmp[l] = evaluateOf(g.x);
-  workgroupBarrier();
-  for (var s = ${WG / 2}u; s > 0u; s = s / 2u) {
-    if (l < s) { tmp[l] = tmp[l] + tmp[l + s]; }
-    workgroupBarrier();
-  }
-  if (l == 0u) { partials[wg.x] = vec4<f32>(tmp[0], 0.0, 0.0); }
-}
+${sumPerWorkgroup('evaluateOf')}
 
 // (max(C_i, 0), residual_i) after the multiplier update.
 fn evaluateOf(i: u32) -> vec2<f32> {
@@ -281,29 +265,12 @@ ${solveStruct}
 @group(0) @binding(1) var<storage, read> partials: array<vec4<f32>>;
 @group(0) @binding(2) var<storage, read_write> solve: Solve;
 @group(0) @binding(3) var<storage, read_write> args: array<u32>;
-var<workgroup> tmp: array<vec2<f32>, ${WG_REDUCE}>;
-@compute @workgroup_size(${WG_REDUCE}) fn main(@builtin(local_invocation_index) l: u32) {
-  var v = vec2<f32>(0.0);
-  for (var k = l; k < ${groups}u; k = k + ${WG_REDUCE}u) { v = v + partials[k].xy; }
-  tmp[l] = v;
-  workgroupBarrier();
-  for (var s = ${WG_REDUCE / 2}u; s > 0u; s = s / 2u) {
-    if (l < s) { tmp[l] = tmp[l] + tmp[l + s]; }
-    workgroupBarrier();
-  }
-  if (l != 0u || solve.done != 0u) { return; }
-  ${first ? '' : 'solve.iter = solve.iter + 1u;'}
-  let it = solve.iter;
-  let count = f32(max(P.counts.x, 1u));
-  let residual = tmp[0].y / count;
-  solve.residual = residual;
-  solve.error = tmp[0].x / count;
+${solveCheck(groups, first, `
   let more = it < P.misc.z && (it < P.misc.y || residual > P.pbf.x);
   if (!more) {
     solve.done = 1u;
     args[0] = 0u;
-  }
-}`;
+  }`)}`;
     const checkFirst = pipeline(device, checkCode(true), 'main', 'pbf.checkFirst');
     const checkNext = pipeline(device, checkCode(false), 'main', 'pbf.checkNext');
 

@@ -204,9 +204,6 @@ fn forceOf(i: u32) -> vec4<f32> {
   let h = P.upper.w;
   let m = P.gravity.w;
   let rho0 = P.eos.x;
-  let c0 = P.eos.y;
-  let eps = 0.01 * h * h;
-  let wallVisc = -P.visc.y * c0 * h * rho0;
   // Surface tension's acceleration, when on, is already in acc (surface_tension.js).
   var a = select(vec3<f32>(0.0), acc[i].xyz, P.density.w > 0.0);
   ${neighbourLoop('xi', fluidBase, `
@@ -224,16 +221,11 @@ fn forceOf(i: u32) -> vec4<f32> {
     let r2 = dot(d, d);
     if (r2 < H2 && r2 > 0.0) {
       let F = kernelF(sqrt(r2));
-      var w = -rho0 * q.w * F * (termI + bterm[j]);
-      let vx = dot(vi, d);
-      if (P.visc.y > 0.0 && vx < 0.0) { w -= wallVisc * q.w * vx * F / ((r2 + eps) * ri.x); }
-      a += d * w;
+      a += d * (-rho0 * q.w * F * (termI + bterm[j])) + wallViscosity(d, vi, r2, F, q.w, ri.x);
     }`)}
   a += P.gravity.xyz + pointerAccel(xi, vi);
   acc[i] = vec4<f32>(a, 0.0);
-  let a2 = dot(a, a);
-  if (!finite(a2)) { return vec4<f32>(dot(vi, vi), 0.0, 0.0, 1.0); }
-  return vec4<f32>(dot(vi, vi), a2, max(0.0, ri.x / rho0 - 1.0), 0.0);
+  return stepMaxima(a, vi, ri.x);
 }`, 'main', 'wcsph.forces');
     const groups = Math.ceil(n / WG);
     const finish = pipeline(device, `${pre}
