@@ -141,6 +141,10 @@ fn cellCoord(x: vec3<f32>) -> vec3<i32> {
 fn cellIndex(c: vec3<i32>) -> u32 {
   return u32(c.x) + P.gridDims.x * (u32(c.y) + P.gridDims.y * u32(c.z));
 }
+// Whether x lies in the escape box (the domain with its wall layers); lo <= x <= hi fails for NaN and Inf.
+fn insideEscapeBox(x: vec3<f32>) -> bool {
+  return all(x >= P.lower.xyz) && all(x <= P.upper.xyz);
+}
 fn finite(x: f32) -> bool {
   return (bitcast<u32>(x) & 0x7f800000u) != 0x7f800000u;
 }

@@ -345,8 +345,7 @@ ${solveStruct}
   let dt = state.dt;
   rhoP[i] = vec2<f32>(rho, -rho * rho * lambda / (P.eos.x * dt * dt));
   vel[i] = vec4<f32>(vel[i].xyz, rho);
-  // lo <= x <= hi fails for NaN and Inf as well.
-  if (!(all(x.xyz >= P.lower.xyz) && all(x.xyz <= P.upper.xyz))) { atomicStore(&state.escaped, 1u); }
+  if (!insideEscapeBox(x.xyz)) { atomicStore(&state.escaped, 1u); }
 }`, 'main', 'pbf.finalize');
 
     const vorticity = pipeline(device, `${pre}

@@ -310,8 +310,7 @@ ${stateStruct(true)}
   }
   vel[i] = vec4<f32>(v, rho);
   pos[i] = vec4<f32>(x, pos[i].w);
-  // lo <= x <= hi fails for NaN and Inf as well.
-  if (!(all(x >= P.lower.xyz) && all(x <= P.upper.xyz))) { atomicStore(&state.escaped, 1u); }
+  if (!insideEscapeBox(x)) { atomicStore(&state.escaped, 1u); }
 }`, 'main', 'wcsph.integrate');
     const undo = pipeline(device, `${pre}
 ${stateStruct(false)}
