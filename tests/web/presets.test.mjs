@@ -67,8 +67,7 @@ describe('presets in the page on SwiftShader', () => {
   });
 
   it('a software adapter keeps the small presets', async () => {
-    // WCSPH so that the page steps on the adapter (the small preset's DFSPH would fall back).
-    const page = await openPage(browser.context, `${server.url}?backend=webgpu&solver.name=wcsph`);
+    const page = await openPage(browser.context, `${server.url}?backend=webgpu`);
     const s = await page.evaluate(() => window.rivulet.stats());
     assert.equal(s.backend, 'webgpu');
     assert.match(s.adapter, /swiftshader/i);

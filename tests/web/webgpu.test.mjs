@@ -7,7 +7,7 @@ import assert from 'node:assert/strict';
 import { readFileSync } from 'node:fs';
 import { join } from 'node:path';
 import { after, before, describe, it } from 'node:test';
-import { canvasPixels, differingFraction, frames, launch, openPage, record, root, shot, startServer, webgpuArgs } from './helpers.mjs';
+import { canvasPixels, coveredFraction, differingFraction, frames, launch, openPage, record, root, shot, startServer, waitSteps, webgpuArgs } from './helpers.mjs';
 
 let server, browser;
 before(async () => {
@@ -366,6 +366,37 @@ describe('WebGPU backend', () => {
     assert.equal((await w.evaluate(() => window.rivulet.stats())).backend, 'wasm');
     assert.equal(await w.evaluate(() => window.rivulet.stats().notice), '');
     await w.close();
+  });
+
+  it('steps every shipped scene on the GPU and draws it; the 2D and 3D liquid views draw', async () => {
+    const page = await openPage(browser.context, `${server.url}?backend=webgpu`);
+    const scenes = await page.evaluate(() => window.rivulet.scenes());
+    const seen = {};
+    for (const { name } of scenes) {
+      await page.evaluate((n) => window.rivulet.load(n), name);
+      await waitSteps(page, 3, 120000);
+      await frames(page, 3);
+      const s = await page.evaluate(() => window.rivulet.stats());
+      assert.equal(s.scene, name);
+      assert.equal(s.backend, 'webgpu', `${name}: ${s.notice}`);
+      assert.equal(s.notice, '');
+      assert.equal(s.failed, null);
+      const px = await canvasPixels(page);
+      assert.ok(coveredFraction(px) > 0.01, `${name}: nothing drawn`);
+      await shot(page, `webgpu_scene_${name}`);
+      seen[name] = { solver: s.solver, particles: s.particles, covered: coveredFraction(px) };
+      if (name === 'dam_break_2d' || name === 'dam_break_3d_small') {
+        await page.evaluate(() => window.rivulet.set('view.style', 'liquid'));
+        await frames(page, 4);
+        const liquid = await canvasPixels(page);
+        assert.ok(differingFraction(px, liquid) > 0.01, `${name}: particles -> liquid did not change the picture`);
+        await shot(page, `webgpu_liquid_${name}`);
+        await page.evaluate(() => window.rivulet.set('view.style', 'particles'));
+      }
+    }
+    record('webgpu_scenes', seen);
+    assert.deepEqual(page.errors, []);
+    await page.close();
   });
 
   it('falls back to WebAssembly with a notice where WebGPU gives no adapter', async () => {
