@@ -368,6 +368,27 @@ describe('WebGPU backend', () => {
     await w.close();
   });
 
+  it('DFSPH: a blow-up stops the run with the core\'s message and keeps the last good state', async () => {
+    // The dam break compresses its floor layers by ~0.5% within the first steps; a blow-up limit of 0.2%
+    // must stop it there, as the core does.
+    for (const backend of ['webgpu', 'wasm']) {
+      const o = { scene: 'dam_break_2d', particle_spacing: 0.008, 'solver.name': 'dfsph', 'solver.blowup_density_error': 0.002, backend };
+      const page = await openPage(browser.context, `${server.url}?${query(o)}`);
+      await page.waitForFunction(() => window.rivulet.stats().failed, null, { timeout: 60000, polling: 100 });
+      const s = await page.evaluate(() => window.rivulet.stats());
+      assert.equal(s.backend, backend);
+      assert.match(s.failed, /^blew up at t = [0-9.e-]+ s \(step \d+\): density error [0-9.e-]+ exceeds solver\.blowup_density_error = 0\.002$/);
+      await frames(page, 4);
+      assert.equal((await page.evaluate(() => window.rivulet.stats())).step, s.step, `${backend}: stepped on after the blow-up`);
+      const p = await page.evaluate(async () => {
+        const q = await window.rivulet.particles();
+        return Array.from(q.positions).every(Number.isFinite);
+      });
+      assert.ok(p, `${backend}: non-finite positions after the blow-up`);
+      await page.close();
+    }
+  });
+
   it('steps every shipped scene on the GPU and draws it; the 2D and 3D liquid views draw', async () => {
     const page = await openPage(browser.context, `${server.url}?backend=webgpu`);
     const scenes = await page.evaluate(() => window.rivulet.scenes());

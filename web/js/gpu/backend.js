@@ -284,8 +284,8 @@ export class GpuSimulation {
 
   // The core's blow-up messages (solvers/pressure_solver.cpp), with the simulated time and step.
   message(code, s) {
-    const g = (x) => Number(x).toPrecision(3);
-    const head = `blew up at t = ${Number(this.time.toPrecision(6))} s (step ${this.step}): `;
+    const g = (x) => formatG(x, 3);
+    const head = `blew up at t = ${formatG(this.time, 6)} s (step ${this.step}): `;
     const sv = this.setup.solver;
     if (code === FAILURE.density) return `${head}density error ${g(s[7])} exceeds solver.blowup_density_error = ${g(sv.blowupDensityError)}`;
     if (code === FAILURE.acceleration) return `${head}a non-finite acceleration`;
@@ -337,3 +337,19 @@ export class GpuSimulation {
   }
 }
 
+/// x as C's printf("%.<digits>g") writes it (the core's messages): `digits` significant digits, trailing zeros
+/// dropped, an exponent of at least two digits when one is used.
+export function formatG(x, digits) {
+  const v = Number(x);
+  if (!Number.isFinite(v)) return String(v).toLowerCase().replace('infinity', 'inf');
+  if (v === 0) return '0';
+  const exponent = Math.floor(Math.log10(Math.abs(Number(v.toPrecision(digits)))));
+  if (exponent < -4 || exponent >= digits) {
+    const [m, e] = v.toExponential(digits - 1).split('e');
+    const mantissa = m.includes('.') ? m.replace(/0+$/, '').replace(/\.$/, '') : m;
+    const sign = e[0] === '-' ? '-' : '+';
+    return `${mantissa}e${sign}${e.replace(/^[+-]/, '').padStart(2, '0')}`;
+  }
+  const fixed = v.toFixed(Math.max(0, digits - 1 - exponent));
+  return fixed.includes('.') ? fixed.replace(/0+$/, '').replace(/\.$/, '') : fixed;
+}
