@@ -227,14 +227,15 @@ describe('WebGPU backend', () => {
     await page.close();
   });
 
-  it("takes the core's DFSPH steps: the 2D and 3D dam breaks, hydrostatic_2d, laminar viscosity, surface tension, 40 steps", async () => {
+  it("takes the core's DFSPH steps: the 2D and 3D dam breaks, hydrostatic_2d, laminar viscosity, surface tension, XSPH, 40 steps", async () => {
     // dt_max below the CFL step (0.4 h / max(v, sqrt(g H)) >= 1.9 ms for the first 40 ms here): both take
     // exactly 1 ms per step, with both solves, their warm starts and (in the tank) the hydrostatic start; with
     // laminar viscosity nu = 0.01 m^2/s the viscous condition 0.125 h^2 / nu = 0.8 ms sets the step;
-    // drop_zero_g_2d has Akinci et al.'s surface tension (gamma = 1) and no gravity.
+    // drop_zero_g_2d has Akinci et al.'s surface tension (gamma = 1) and no gravity; XSPH (eps = 0.5) moves
+    // the particles by up to 3e-4 m from where the core's run without it puts them in these 40 steps.
     const laminar = { 'fluid.viscosity.model': 'laminar', 'fluid.viscosity.kinematic': 0.01 };
     for (const [scene, spacing, extra = {}] of [['dam_break_2d', 0.008], ['dam_break_3d_small', 0.0292], ['hydrostatic_2d', 0.01],
-      ['dam_break_2d', 0.008, laminar], ['drop_zero_g_2d', 0.008]]) {
+      ['dam_break_2d', 0.008, laminar], ['drop_zero_g_2d', 0.008], ['dam_break_2d', 0.008, { 'fluid.viscosity.xsph': 0.5 }]]) {
       const o = { particle_spacing: spacing, 'solver.name': 'dfsph', 'solver.dt_max': 1e-3, ...extra };
       const gpu = await stepped('webgpu', scene, o, 40);
       const cpu = await stepped('wasm', scene, o, 40);
@@ -243,7 +244,7 @@ describe('WebGPU backend', () => {
       assert.equal(gpu.s.step, cpu.s.step);
       assert.ok(Math.abs(gpu.s.time - cpu.s.time) < 1e-6, `time ${gpu.s.time} vs ${cpu.s.time}`);
       const d = compare(cpu, gpu);
-      record(`webgpu_vs_wasm_dfsph_${scene}${extra['fluid.viscosity.model'] ? '_laminar' : ''}`, d);
+      record(`webgpu_vs_wasm_dfsph_${scene}${Object.keys(extra).map((k) => `_${k.split('.').at(-1)}`).join('')}`, d);
       // Float32 sums in another order; a Jacobi solve that stops on its tolerance one iteration earlier or
       // later moves particles by far less than 1e-3 of the spacing in 40 steps, and the densities by less
       // than the density solve's tolerance (solver.max_density_error = 0.1% of rho0).

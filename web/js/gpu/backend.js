@@ -15,6 +15,7 @@ import { PbfPasses, SOLVE_BYTES } from './pbf.js';
 import { DfsphPasses, DFSPH_SOLVE_BYTES, DFSPH_BATCH_OFFSET } from './dfsph.js';
 import { StatsPasses, GPU_FIELDS } from './stats.js';
 import { SurfaceTensionPasses } from './surface_tension.js';
+import { XsphPass } from './xsph.js';
 
 export { openDevice } from './device.js';
 export { GPU_FIELDS };
@@ -25,8 +26,6 @@ export function unsupported(setup) {
   const solver = setup.solver.name, wcsph = solver === 'wcsph', dfsph = solver === 'dfsph';
   if (!wcsph && !dfsph && solver !== 'pbf') missing.push(`solver ${solver}`);
   if (dfsph && setup.solver.pressureGradient !== 'symmetric') missing.push(`solver.pressure_gradient = ${setup.solver.pressureGradient}`);
-  // PBF smooths the velocities in its own step (as the core's); WCSPH's and DFSPH's XSPH drift is not ported.
-  if (solver !== 'pbf' && setup.viscosity.xsph > 0) missing.push('XSPH (fluid.viscosity.xsph)');
   if (wcsph && !setup.wallDensity) missing.push('walls without their own density');
   return missing.join(', ');
 }
@@ -76,7 +75,7 @@ export class GpuSimulation {
       bpos: buf(Math.max(this.nb, 1) * 16, 'bpos'), bmodel: buf(Math.max(this.nb, 1) * 16, 'bmodel'), bterm: buf(Math.max(this.nb, 1) * 4, 'bterm'),
       partials: buf(groups * 16, 'partials'), statPartials: buf(groups * 32, 'statPartials'),
       state: buf(STATE_BYTES, 'state'), stats: buf(STATS_BYTES, 'stats'), dtLog: buf(LOG_BYTES, 'dtLog'),
-      packed: buf(n * (dim + 1) * 4, 'packed'),
+      packed: buf(n * (dim + 1) * 4, 'packed'), xsphDv: buf(n * 16, 'xsphDv'),
     });
     this.frameBytes = STATE_BYTES + STATS_BYTES + LOG_BYTES + SOLVE_BYTES + n * (dim + 1) * 4;
     this.staging = device.createBuffer({ size: this.frameBytes, usage: GPUBufferUsage.MAP_READ | GPUBufferUsage.COPY_DST, label: 'staging' });
@@ -142,7 +141,13 @@ export class GpuSimulation {
     f[P.density + 2] = setup.viscosity.kinematic;
     f[P.density + 3] = setup.surfaceTension;
     if (setup.surfaceTension > 0) this.surfacePasses ||= new SurfaceTensionPasses(this.device, dim, this.b, this.n);
-    this.surface = setup.surfaceTension > 0 ? this.surfacePasses : null;
+    // XSPH's drift for WCSPH and DFSPH (PBF smooths in its own step, from the same coefficient).
+    f[P.pbf + 3] = setup.viscosity.xsph;
+    const xsph = setup.viscosity.xsph > 0 && setup.solver.name !== 'pbf';
+    if (xsph) this.xsphPass ||= new XsphPass(this.device, dim, this.b, this.n);
+    // The passes that follow the solver's density pass.
+    const after = [setup.surfaceTension > 0 ? this.surfacePasses : null, xsph ? this.xsphPass : null].filter(Boolean);
+    this.afterDensity = after.length ? { encode: (enc) => after.forEach((p) => p.encode(enc)) } : null;
     this.useSolver(setup.solver.name);
     if (this.pbf) this.pbf.setConstants(setup, f, u, P);
     if (this.dfsph) this.dfsph.setConstants(setup, f, u, P);
@@ -230,12 +235,12 @@ export class GpuSimulation {
     if (dfsph) dfsph.resetBatch();
     const enc = device.createCommandEncoder();
     for (let s = 0; s < k; ++s) {
-      if (pbf) pbf.encode(enc, this.grid, this.surface);
-      else if (dfsph) dfsph.encode(enc, this.grid, this.surface);
+      if (pbf) pbf.encode(enc, this.grid, this.afterDensity);
+      else if (dfsph) dfsph.encode(enc, this.grid, this.afterDensity);
       else {
         this.grid.encode(enc);
         const continuity = this.f32[P.density] > 0;
-        this.wcsph.encode(enc, continuity, continuity ? this.wcsph.continuity : this.wcsph.summation, this.surface);
+        this.wcsph.encode(enc, continuity, continuity ? this.wcsph.continuity : this.wcsph.summation, this.afterDensity);
       }
     }
     this.statsPasses.encode(enc);

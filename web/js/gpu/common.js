@@ -36,7 +36,7 @@ struct Params {
   misc: vec4<u32>,       // displayed field, solver.min_iterations, solver.max_iterations, 0
   density: vec4<f32>,    // delta-SPH coefficient delta (0: summation density), viscosity model (0 artificial,
                          // 1 laminar, 2 none), laminar kinematic viscosity nu (m^2/s), surface tension gamma
-  pbf: vec4<f32>,        // PBF: solver.max_density_error, eps (m^D), eps_v (m/s), XSPH coefficient
+  pbf: vec4<f32>,        // PBF: solver.max_density_error, eps (m^D), eps_v (m/s); the XSPH coefficient (every solver)
   dfsph: vec4<f32>,      // DFSPH: solver.max_density_error, solver.max_divergence_error, chebyshev rho^2, alpha's guard
   dfsphInt: vec4<u32>,   // DFSPH: free-surface neighbour count, solver.adaptive_dt (1 or 0), 0, 0
 }

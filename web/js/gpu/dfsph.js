@@ -509,6 +509,7 @@ ${solveStruct}
 @group(0) @binding(5) var<storage, read_write> rhoP: array<vec2<f32>>;
 @group(0) @binding(6) var<storage, read_write> state: State;
 @group(0) @binding(7) var<storage, read_write> solve: Solve;
+@group(0) @binding(8) var<storage, read> xsphDv: array<vec4<f32>>;
 @compute @workgroup_size(${WG}) fn main(@builtin(global_invocation_id) g: vec3<u32>) {
   let i = g.x;
   if (state.code != 0u) { return; }
@@ -541,7 +542,8 @@ ${solveStruct}
   kap[i] = k;
   rhoP[i] = vec2<f32>(rho, p);
   let v = vs[i].xyz;
-  let x = pos[i].xyz + v * dt;
+  // XSPH moves the particle with v + dv, its velocity stays v (xsph.js).
+  let x = pos[i].xyz + (v + select(vec3<f32>(0.0), xsphDv[i].xyz, P.pbf.w > 0.0)) * dt;
   vel[i] = vec4<f32>(v, rho);
   pos[i] = vec4<f32>(x, pos[i].w);
   if (!insideEscapeBox(x)) { atomicStore(&state.escaped, 1u); }
@@ -553,10 +555,11 @@ ${stateStruct(false)}
 @group(0) @binding(2) var<storage, read_write> vel: array<vec4<f32>>;
 @group(0) @binding(3) var<storage, read> vOld: array<vec4<f32>>;
 @group(0) @binding(4) var<storage, read> state: State;
+@group(0) @binding(5) var<storage, read> xsphDv: array<vec4<f32>>;
 @compute @workgroup_size(${WG}) fn main(@builtin(global_invocation_id) g: vec3<u32>) {
   let i = g.x;
   if (i >= P.counts.x || state.escaped == 0u || state.code != 0u) { return; }
-  pos[i] = vec4<f32>(pos[i].xyz - vel[i].xyz * state.dt, pos[i].w);
+  pos[i] = vec4<f32>(pos[i].xyz - (vel[i].xyz + select(vec3<f32>(0.0), xsphDv[i].xyz, P.pbf.w > 0.0)) * state.dt, pos[i].w);
   vel[i] = vOld[i];
 }`, 'main', 'dfsph.undo');
 
@@ -588,8 +591,8 @@ ${stateStruct(false)}
     this.checkNext = make(checkNext, checkBufs, 1);
     this.between = make(between, [b.params, b.rhoP, own.fac, own.kap, own.solve, own.args, b.state], groups);
     this.tail = [
-      make(final, [b.params, b.pos, b.vel, own.vs, own.kap, b.rhoP, b.state, own.solve], groups),
-      make(undo, [b.params, b.pos, b.vel, own.vOld, b.state], groups),
+      make(final, [b.params, b.pos, b.vel, own.vs, own.kap, b.rhoP, b.state, own.solve, b.xsphDv], groups),
+      make(undo, [b.params, b.pos, b.vel, own.vOld, b.state, b.xsphDv], groups),
     ];
     this.startPass = make(startPass, [b.params, b.rhoP, own.kap], groups);
     /// Iterations encoded per step of the divergence and the density solve (adapt() sets them).
@@ -669,16 +672,16 @@ ${stateStruct(false)}
     return out;
   }
 
-  /// Records one step (the grid build included) into `encoder`; `grid`: the GridSort; `surface`: the
-  /// SurfaceTensionPasses to run after the density pass, or null.
-  encode(encoder, grid, surface = null) {
+  /// Records one step (the grid build included) into `encoder`; `grid`: the GridSort; `afterDensity`: the
+  /// passes to run after the density pass (surface tension, XSPH; an object with encode(encoder)), or null.
+  encode(encoder, grid, afterDensity = null) {
     const b = this.b, own = this.own, bytes = this.n * 16;
     grid.encode(encoder);
     run(encoder, [this.reorder]);
     encoder.copyBufferToBuffer(b.posSorted, 0, own.kap, 0, bytes);
     encoder.copyBufferToBuffer(b.vel, 0, own.vOld, 0, bytes);
     run(encoder, this.head.slice(0, 1));
-    surface?.encode(encoder);
+    afterDensity?.encode(encoder);
     run(encoder, this.head.slice(1));
     this.solve(encoder, 0, this.iterations.divergence);
     run(encoder, [this.between]);

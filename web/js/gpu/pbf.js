@@ -489,13 +489,13 @@ ${stateStruct(false)}
     else if (steps > 0) this.iterations = Math.max(lo, Math.min(this.iterations, Math.max(2 * most + 2, Math.ceil(0.75 * this.iterations))));
   }
 
-  /// Records one step (both grid builds included) into `encoder`; `grid`: the GridSort; `surface`: the
-  /// SurfaceTensionPasses to run after the density pass, or null.
-  encode(encoder, grid, surface = null) {
+  /// Records one step (both grid builds included) into `encoder`; `grid`: the GridSort; `afterDensity`: the
+  /// passes to run after the density pass (surface tension, XSPH; an object with encode(encoder)), or null.
+  encode(encoder, grid, afterDensity = null) {
     const b = this.b, own = this.own, bytes = this.n * 16;
     grid.encode(encoder);
     run(encoder, this.start.slice(0, 1));
-    surface?.encode(encoder);
+    afterDensity?.encode(encoder);
     run(encoder, this.start.slice(1));
     grid.encode(encoder);
     run(encoder, [this.reorder]);

@@ -296,12 +296,14 @@ ${stateStruct(true)}
 @group(0) @binding(4) var<storage, read_write> state: State;
 @group(0) @binding(5) var<storage, read> rate: array<f32>;
 @group(0) @binding(6) var<storage, read_write> rhoP: array<vec2<f32>>;
+@group(0) @binding(7) var<storage, read> xsphDv: array<vec4<f32>>;
 @compute @workgroup_size(${WG}) fn main(@builtin(global_invocation_id) g: vec3<u32>) {
   let i = g.x;
   if (i >= P.counts.x || state.code != 0u) { return; }
   let dt = state.dt;
   let v = vel[i].xyz + acc[i].xyz * dt;
-  let x = pos[i].xyz + v * dt;
+  // XSPH moves the particle with v + dv, its velocity stays v (xsph.js).
+  let x = pos[i].xyz + (v + select(vec3<f32>(0.0), xsphDv[i].xyz, P.pbf.w > 0.0)) * dt;
   var rho = vel[i].w;
   if (P.density.x > 0.0) {
     // The density's counterpart of the drift, with the state of the new time for the frame.
@@ -320,6 +322,7 @@ ${stateStruct(false)}
 @group(0) @binding(4) var<storage, read> state: State;
 @group(0) @binding(5) var<storage, read> rate: array<f32>;
 @group(0) @binding(6) var<storage, read_write> rhoP: array<vec2<f32>>;
+@group(0) @binding(7) var<storage, read> xsphDv: array<vec4<f32>>;
 @compute @workgroup_size(${WG}) fn main(@builtin(global_invocation_id) g: vec3<u32>) {
   let i = g.x;
   if (i >= P.counts.x || state.escaped == 0u || state.code != 0u) { return; }
@@ -330,7 +333,7 @@ ${stateStruct(false)}
     rho -= dt * rate[i];
     rhoP[i] = vec2<f32>(rho, eosPressure(rho));
   }
-  pos[i] = vec4<f32>(pos[i].xyz - v * dt, pos[i].w);
+  pos[i] = vec4<f32>(pos[i].xyz - (v + select(vec3<f32>(0.0), xsphDv[i].xyz, P.pbf.w > 0.0)) * dt, pos[i].w);
   vel[i] = vec4<f32>(v - acc[i].xyz * dt, rho);
 }`, 'main', 'wcsph.undo');
     const per = Math.ceil(n / WG);
@@ -340,8 +343,8 @@ ${stateStruct(false)}
       [forces, [b.params, b.pos, b.vel, b.rhoP, b.cellStart, b.bpos, b.bterm, b.acc, b.partials], per],
       [finish, [b.params, b.partials, b.state, b.dtLog], 1],
       [rate, [b.params, b.pos, b.vel, b.acc, b.cellStart, b.bpos, b.state, b.rate], per],
-      [integrate, [b.params, b.pos, b.vel, b.acc, b.state, b.rate, b.rhoP], per],
-      [undo, [b.params, b.pos, b.vel, b.acc, b.state, b.rate, b.rhoP], per],
+      [integrate, [b.params, b.pos, b.vel, b.acc, b.state, b.rate, b.rhoP, b.xsphDv], per],
+      [undo, [b.params, b.pos, b.vel, b.acc, b.state, b.rate, b.rhoP, b.xsphDv], per],
     ].map(([pipe, bufs, count]) => ({ pipe, group: bindGroup(device, pipe, bufs), count }));
     /// The step with summation density (delta = 0): no rate pass.
     this.summation = this.continuity.filter((_, k) => k !== 3);
@@ -349,11 +352,11 @@ ${stateStruct(false)}
     this.densityOnly = this.continuity.slice(0, 1);
   }
 
-  /// Records one step's passes (after the grid build) into `encoder`; `continuity`: delta > 0; `surface`: the
-  /// SurfaceTensionPasses to run after the density pass, or null.
-  encode(encoder, continuity, passes = continuity ? this.continuity : this.summation, surface = null) {
+  /// Records one step's passes (after the grid build) into `encoder`; `continuity`: delta > 0; `afterDensity`: the
+  /// passes to run after the density pass (surface tension, XSPH; an object with encode(encoder)), or null.
+  encode(encoder, continuity, passes = continuity ? this.continuity : this.summation, afterDensity = null) {
     encodeDispatches(encoder, passes.slice(0, 1), 'count');
-    surface?.encode(encoder);
+    afterDensity?.encode(encoder);
     encodeDispatches(encoder, passes.slice(1), 'count');
   }
 }
