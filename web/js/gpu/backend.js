@@ -8,7 +8,7 @@
 //     const why = unsupported(setup);                      // "" when the GPU path runs this definition
 //     const g = new GpuSimulation(gpu.device, setup, arrays);
 //     const frame = await g.run(40, fieldId);              // steps, then {steps, time, stats, packed, failure}
-import { WG, MAX_BATCH, P, encodeDispatches } from './common.js';
+import { WG, MAX_BATCH, P, VISCOSITY, encodeDispatches } from './common.js';
 import { GridSort } from './grid.js';
 import { WcsphPasses, FAILURE } from './wcsph.js';
 import { PbfPasses, SOLVE_BYTES } from './pbf.js';
@@ -90,9 +90,11 @@ export class GpuSimulation {
     device.queue.writeBuffer(b.params, 0, this.paramData);
     const enc = device.createCommandEncoder();
     if (this.dfsph) this.dfsph.start(enc, this.grid, arrays.startPressures);
-    else this.grid.encode(enc);
-    if (this.pbf) encodeDispatches(enc, this.pbf.densityOnly, 'count');
-    else if (!this.dfsph) this.wcsph.encode(enc, false, this.wcsph.densityOnly);
+    else {
+      this.grid.encode(enc);
+      if (this.pbf) encodeDispatches(enc, this.pbf.densityOnly, 'count');
+      else this.wcsph.encode(enc, false, null, this.wcsph.densityOnly);
+    }
     device.queue.submit([enc.finish()]);
   }
 
@@ -137,7 +139,7 @@ export class GpuSimulation {
     f[P.visc + 2] = setup.kernelSigma;
     f.set([setup.solver.cfl, setup.solver.dtMin, setup.solver.dtMax, setup.solver.blowupDensityError], P.step);
     f[P.density] = setup.densityDiffusion;
-    f[P.density + 1] = { artificial: 0, laminar: 1, none: 2 }[setup.viscosity.model];
+    u[P.misc + 3] = VISCOSITY[setup.viscosity.model];
     f[P.density + 2] = setup.viscosity.kinematic;
     f[P.density + 3] = setup.surfaceTension;
     if (setup.surfaceTension > 0) this.surfacePasses ||= new SurfaceTensionPasses(this.device, dim, this.b, this.n);
@@ -239,8 +241,7 @@ export class GpuSimulation {
       else if (dfsph) dfsph.encode(enc, this.grid, this.afterDensity);
       else {
         this.grid.encode(enc);
-        const continuity = this.f32[P.density] > 0;
-        this.wcsph.encode(enc, continuity, continuity ? this.wcsph.continuity : this.wcsph.summation, this.afterDensity);
+        this.wcsph.encode(enc, this.f32[P.density] > 0, this.afterDensity);
       }
     }
     this.statsPasses.encode(enc);

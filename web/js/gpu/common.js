@@ -17,6 +17,9 @@ export const P = {
   visc: 36, step: 40, misc: 44, density: 48, pbf: 52, dfsph: 56, dfsphInt: 60, size: 64,
 };
 
+/// The codes of fluid.viscosity.model in the parameter block (P.misc.w).
+export const VISCOSITY = { artificial: 0, laminar: 1, none: 2 };
+
 /// The WGSL prelude for dimension `dim`: the Params struct at group 0 binding 0, the kernel and the grid.
 export function prelude(dim) {
   return /* wgsl */ `
@@ -33,9 +36,9 @@ struct Params {
   eos: vec4<f32>,        // rho0, c0, gamma, clamp negative pressure (1 or 0)
   visc: vec4<f32>,       // alpha, boundary alpha, kernel sigma, pointer follow rate (1/s)
   step: vec4<f32>,       // cfl, dt_min, dt_max, blow-up density error
-  misc: vec4<u32>,       // displayed field, solver.min_iterations, solver.max_iterations, 0
-  density: vec4<f32>,    // delta-SPH coefficient delta (0: summation density), viscosity model (0 artificial,
-                         // 1 laminar, 2 none), laminar kinematic viscosity nu (m^2/s), surface tension gamma
+  misc: vec4<u32>,       // displayed field, solver.min_iterations, solver.max_iterations, viscosity model (VISCOSITY)
+  density: vec4<f32>,    // delta-SPH coefficient delta (0: summation density), 0, laminar kinematic viscosity
+                         // nu (m^2/s), surface tension gamma
   pbf: vec4<f32>,        // PBF: solver.max_density_error, eps (m^D), eps_v (m/s); the XSPH coefficient (every solver)
   dfsph: vec4<f32>,      // DFSPH: solver.max_density_error, solver.max_divergence_error, chebyshev rho^2, alpha's guard
   dfsphInt: vec4<u32>,   // DFSPH: free-surface neighbour count, solver.adaptive_dt (1 or 0), 0, 0
@@ -105,9 +108,9 @@ fn eosPressure(rho: f32) -> f32 {
 fn fluidViscosity(d: vec3<f32>, vij: vec3<f32>, r2: f32, F: f32, rhoI: f32, rhoJ: f32) -> vec3<f32> {
   let h = P.upper.w;
   let m = P.gravity.w;
-  let model = P.density.y;
-  if (model > 1.5) { return vec3<f32>(0.0); }
-  if (model > 0.5) {
+  let model = P.misc.w;
+  if (model == ${VISCOSITY.none}u) { return vec3<f32>(0.0); }
+  if (model == ${VISCOSITY.laminar}u) {
     return vij * (m * P.density.z * (rhoI + rhoJ) / (rhoI * rhoJ) * (r2 * F) / (r2 + 0.01 * h * h));
   }
   let vx = dot(vij, d);
@@ -213,6 +216,40 @@ var<workgroup> tmp: array<vec2<f32>, ${WG_REDUCE}>;
   ${body}
 }`;
 
+/// Rest-lattice neighbour count (self excluded) within the support and sum_j |m grad W_ij|^2 over it, as the
+/// core's for_each_rest_lattice_neighbor gives them (pressure_solver.h), its distances in float32 as there:
+/// at support ratio 2 the sites two spacings away lie on the support's edge, and whether they count depends
+/// on the rounding of H and r.
+export function restLattice(setup) {
+  const f = Math.fround, dim = setup.dimension, dx = f(setup.spacing), H = f(setup.supportRadius), m = setup.mass;
+  const sigma = setup.kernelSigma, wendland = setup.kernel === 'wendland_c2';
+  const F = (r) => {
+    const s = r / H;
+    if (s >= 1) return 0;
+    if (!wendland) {
+      const q = 2 * s, dq = 2 / H;
+      if (q < 1) return sigma * dq * dq * (-3 + 2.25 * q);
+      return -sigma * dq * 0.75 * (2 - q) * (2 - q) / r;
+    }
+    return -sigma * 20 * (1 - s) ** 3 / (H * H);
+  };
+  const reach = Math.ceil(H / dx);
+  let count = 0, squares = 0;
+  for (let k = dim === 3 ? -reach : 0; k <= (dim === 3 ? reach : 0); ++k) {
+    for (let j = -reach; j <= reach; ++j) {
+      for (let i = -reach; i <= reach; ++i) {
+        const x = f(i * dx), y = f(j * dx), z = f(k * dx);
+        const r = f(Math.sqrt(f(f(f(x * x) + f(y * y)) + f(z * z))));
+        if (r > 0 && r < H) {
+          count += 1;
+          squares += (r * F(r) * m) ** 2;
+        }
+      }
+    }
+  }
+  return { count, squares };
+}
+
 /// A compute pipeline from `code` and `entry`, with its own (auto) bind group layout.
 export function pipeline(device, code, entry, label) {
   const module = device.createShaderModule({ code, label });
@@ -225,6 +262,26 @@ export function bindGroup(device, pipe, buffers) {
     layout: pipe.getBindGroupLayout(0),
     entries: buffers.map((buffer, binding) => ({ binding, resource: { buffer } })),
   });
+}
+
+/// Records the {pipe, group} `p` as a compute pass of its own whose workgroup count the GPU wrote into `args`
+/// (an iterative solve's passes: 0 workgroups once its check has stopped it).
+export function encodeIndirect(encoder, p, args) {
+  const pass = encoder.beginComputePass();
+  pass.setPipeline(p.pipe);
+  pass.setBindGroup(0, p.group);
+  pass.dispatchWorkgroupsIndirect(args, 0);
+  pass.end();
+}
+
+/// The iterations an iterative solve encodes per step in the next batch, from `k` encoded in the last one and
+/// its readback (the `most` used in a step, the `short` steps that needed more, the `steps` taken): twice as
+/// many after a shortfall, else towards twice the most used plus 2 by at most a quarter per batch, within
+/// [lo, hi]. No step waits for a readback.
+export function adaptIterations(k, { most, short, steps }, lo, hi) {
+  if (short > 0) return Math.min(hi, 2 * k);
+  if (steps > 0) return Math.max(lo, Math.min(k, Math.max(2 * most + 2, Math.ceil(0.75 * k))));
+  return k;
 }
 
 /// Records each {pipe, group, [key]: workgroups} of `list` as a compute pass of its own: Dawn on SwiftShader

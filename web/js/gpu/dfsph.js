@@ -39,7 +39,7 @@
 //     d.encode(encoder, grid);              // one step, grid build included
 //     d.resetBatch();                       // before a batch's steps
 //     d.adapt(counters);                    // after the batch's readback of the solve block's batch counters
-import { WG, WG_REDUCE, prelude, encodeDispatches, neighbourLoop, pipeline, bindGroup, sumPerWorkgroup, solveCheck } from './common.js';
+import { WG, WG_REDUCE, prelude, encodeDispatches, neighbourLoop, pipeline, bindGroup, sumPerWorkgroup, solveCheck, restLattice, encodeIndirect, adaptIterations } from './common.js';
 import { stateStruct, reducePartials, stepDecision, pointerForce } from './wcsph.js';
 import { SOLVE_BYTES } from './pbf.js';
 
@@ -63,40 +63,6 @@ struct Solve {
   denMost: u32, denShort: u32, denSum: u32, reached: f32,    // batch: the same for the density solve; the last step's mean compression
 }`;
 
-/// Rest-lattice neighbour count (self excluded) within the support and sum_j |m grad W_ij|^2 over it, as the
-/// core's for_each_rest_lattice_neighbor gives them (pressure_solver.h), its distances in float32 as there:
-/// at support ratio 2 the sites two spacings away lie on the support's edge, and whether they count depends
-/// on the rounding of H and r.
-export function restLattice(setup) {
-  const f = Math.fround, dim = setup.dimension, dx = f(setup.spacing), H = f(setup.supportRadius), m = setup.mass;
-  const sigma = setup.kernelSigma, wendland = setup.kernel === 'wendland_c2';
-  const F = (r) => {
-    const s = r / H;
-    if (s >= 1) return 0;
-    if (!wendland) {
-      const q = 2 * s, dq = 2 / H;
-      if (q < 1) return sigma * dq * dq * (-3 + 2.25 * q);
-      return -sigma * dq * 0.75 * (2 - q) * (2 - q) / r;
-    }
-    return -sigma * 20 * (1 - s) ** 3 / (H * H);
-  };
-  const reach = Math.ceil(H / dx);
-  let count = 0, squares = 0;
-  for (let k = dim === 3 ? -reach : 0; k <= (dim === 3 ? reach : 0); ++k) {
-    for (let j = -reach; j <= reach; ++j) {
-      for (let i = -reach; i <= reach; ++i) {
-        const x = f(i * dx), y = f(j * dx), z = f(k * dx);
-        const r = f(Math.sqrt(f(f(f(x * x) + f(y * y)) + f(z * z))));
-        if (r > 0 && r < H) {
-          count += 1;
-          squares += (r * F(r) * m) ** 2;
-        }
-      }
-    }
-  }
-  return { count, squares };
-}
-
 /// The DFSPH passes of one step. `b`: params, pos, vel (w: density), posSorted (scratch), acc, rhoP, count,
 /// keys, cellStart, bpos (w: volume), partials, state, dtLog; the solver's own buffers are made here.
 export class DfsphPasses {
@@ -107,7 +73,6 @@ export class DfsphPasses {
     const pre = prelude(dim);
     const fluidBase = '0u', wallBase = 'P.gridDims.w + 1u';
     const groups = Math.ceil(n / WG);
-    this.groups = groups;
     const usage = GPUBufferUsage.STORAGE | GPUBufferUsage.COPY_SRC | GPUBufferUsage.COPY_DST;
     const buf = (bytes, label, u = usage) => device.createBuffer({ size: Math.max(16, Math.ceil(bytes / 16) * 16), usage: u, label });
     const own = (this.own = {
@@ -123,18 +88,6 @@ export class DfsphPasses {
     });
     device.queue.writeBuffer(own.args, 0, new Uint32Array([0, 1, 1, 0]));
 
-    // The state follows the particles: kapSorted[new] = kap[old] (posSorted is the scratch buffer).
-    const reorder = pipeline(device, `${pre}
-@group(0) @binding(1) var<storage, read> kap: array<vec4<f32>>;
-@group(0) @binding(2) var<storage, read> keys: array<vec2<u32>>;
-@group(0) @binding(3) var<storage, read> cellStart: array<u32>;
-@group(0) @binding(4) var<storage, read_write> sorted: array<vec4<f32>>;
-@compute @workgroup_size(${WG}) fn main(@builtin(global_invocation_id) g: vec3<u32>) {
-  let i = g.x;
-  if (i >= P.counts.x) { return; }
-  let k = keys[i];
-  sorted[cellStart[k.x] + k.y] = kap[i];
-}`, 'main', 'dfsph.reorder');
 
     const density = pipeline(device, `${pre}
 @group(0) @binding(1) var<storage, read> pos: array<vec4<f32>>;
@@ -353,7 +306,6 @@ ${stateStruct(false)}
 
     // One Jacobi update of kappa^v (density: false, kap.y) or kappa (true, kap.x).
     const evaluateCode = (densitySolve) => `${pre}
-${stateStruct(false)}
 ${solveStruct}
 @group(0) @binding(1) var<storage, read> pos: array<vec4<f32>>;
 @group(0) @binding(2) var<storage, read> cellStart: array<u32>;
@@ -422,7 +374,6 @@ fn evaluateOf(i: u32) -> vec2<f32> {
     const evaluateDensity = pipeline(device, evaluateCode(true), 'main', 'dfsph.evaluateDensity');
 
     const checkCode = (first) => `${pre}
-${stateStruct(false)}
 ${solveStruct}
 @group(0) @binding(1) var<storage, read> partials: array<vec4<f32>>;
 @group(0) @binding(2) var<storage, read_write> solve: Solve;
@@ -577,7 +528,6 @@ ${stateStruct(false)}
     const make = (pipe, bufs, count) => ({ pipe, group: bindGroup(device, pipe, bufs), count });
     const evaluateBufs = [b.params, b.pos, b.cellStart, own.vs, own.fac, b.rhoP, own.kap, own.solve, b.partials];
     const checkBufs = [b.params, b.partials, own.solve, own.args];
-    this.reorder = make(reorder, [b.params, own.kap, b.keys, b.cellStart, b.posSorted], groups);
     this.density = make(density, [b.params, b.pos, b.cellStart, b.bpos, b.rhoP, b.count, own.kap, own.fac, own.hyd], groups);
     this.head = [
       this.density,
@@ -628,8 +578,7 @@ ${stateStruct(false)}
     for (let i = 0; i < n; ++i) kap[i * 4 + 2] = pressures[i];
     this.device.queue.writeBuffer(this.own.kap, 0, kap);
     grid.encode(encoder);
-    run(encoder, [this.reorder]);
-    encoder.copyBufferToBuffer(this.b.posSorted, 0, this.own.kap, 0, n * 16);
+    grid.encodeReorder(encoder, this.own.kap);
     run(encoder, [this.density, this.startPass]);
   }
 
@@ -638,7 +587,7 @@ ${stateStruct(false)}
     const q = this.device.queue;
     q.writeBuffer(this.own.kap, 0, new Float32Array(this.n * 4));
     const init = new ArrayBuffer(DFSPH_SOLVE_BYTES);
-    new Float32Array(init, 32, 1)[0] = NO_LIMIT;
+    new Float32Array(init, 32, 1)[0] = NO_LIMIT;  // solve.limit
     q.writeBuffer(this.own.solve, 0, init);
   }
 
@@ -654,20 +603,14 @@ ${stateStruct(false)}
   adapt(batch) {
     const [divMost, divShort, divSum, steps, denMost, denShort, denSum] = batch;
     const reached = new Float32Array(batch.buffer, batch.byteOffset + 7 * 4, 1)[0];
-    const hi = this.maxIterations;
-    const next = (k, most, short, lo) => {
-      if (short > 0) return Math.min(hi, 2 * k);
-      if (steps > 0) return Math.max(lo, Math.min(k, Math.max(2 * most + 2, Math.ceil(0.75 * k))));
-      return k;
-    };
     const out = {
       most: denMost, short: denShort, mean: steps ? denSum / steps : 0, encoded: this.iterations.density,
       divergence: { most: divMost, short: divShort, mean: steps ? divSum / steps : 0, encoded: this.iterations.divergence },
       reached,
     };
     this.iterations = {
-      divergence: next(this.iterations.divergence, divMost, divShort, 1),
-      density: next(this.iterations.density, denMost, denShort, Math.max(1, this.minIterations)),
+      divergence: adaptIterations(this.iterations.divergence, { most: divMost, short: divShort, steps }, 1, this.maxIterations),
+      density: adaptIterations(this.iterations.density, { most: denMost, short: denShort, steps }, Math.max(1, this.minIterations), this.maxIterations),
     };
     return out;
   }
@@ -677,8 +620,7 @@ ${stateStruct(false)}
   encode(encoder, grid, afterDensity = null) {
     const b = this.b, own = this.own, bytes = this.n * 16;
     grid.encode(encoder);
-    run(encoder, [this.reorder]);
-    encoder.copyBufferToBuffer(b.posSorted, 0, own.kap, 0, bytes);
+    grid.encodeReorder(encoder, own.kap);  // kappa, kappa^v and the last pressure follow the particles
     encoder.copyBufferToBuffer(b.vel, 0, own.vOld, 0, bytes);
     run(encoder, this.head.slice(0, 1));
     afterDensity?.encode(encoder);
@@ -710,12 +652,4 @@ ${stateStruct(false)}
 }
 
 const run = (encoder, list) => encodeDispatches(encoder, list, 'count');
-
-// A dispatch whose workgroup count the GPU wrote into `args` (0 once the solve has stopped).
-function indirect(encoder, p, args) {
-  const pass = encoder.beginComputePass();
-  pass.setPipeline(p.pipe);
-  pass.setBindGroup(0, p.group);
-  pass.dispatchWorkgroupsIndirect(args, 0);
-  pass.end();
-}
+const indirect = encodeIndirect;

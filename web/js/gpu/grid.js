@@ -31,6 +31,7 @@ export class GridSort {
     this.b = b;
     this.n = n;
     this.cells = cells;
+    this.dim = dim;
     const pre = prelude(dim);
     const count = pipeline(device, `${pre}
 @group(0) @binding(1) var<storage, read> pos: array<vec4<f32>>;
@@ -131,6 +132,31 @@ var<workgroup> tmp: array<u32, ${WG_REDUCE}>;
       ...scan,
       [scatter, [b.params, b.pos, b.vel, b.keys, b.cellStart, b.posSorted, b.velSorted], Math.ceil(n / WG)],
     ].map(([pipe, bufs, groups]) => ({ pipe, group: bindGroup(device, pipe, bufs), groups }));
+  }
+
+  /// Records, after encode(), the reordering of one more per-particle vec4 buffer `src` (a solver's state that
+  /// follows the particles) into the new cell order, through posSorted.
+  encodeReorder(encoder, src) {
+    if (!this.reorderPipe) {
+      this.reorderPipe = pipeline(this.device, `${prelude(this.dim)}
+@group(0) @binding(1) var<storage, read> src: array<vec4<f32>>;
+@group(0) @binding(2) var<storage, read> keys: array<vec2<u32>>;
+@group(0) @binding(3) var<storage, read> cellStart: array<u32>;
+@group(0) @binding(4) var<storage, read_write> sorted: array<vec4<f32>>;
+@compute @workgroup_size(${WG}) fn main(@builtin(global_invocation_id) g: vec3<u32>) {
+  let i = g.x;
+  if (i >= P.counts.x) { return; }
+  let k = keys[i];
+  sorted[cellStart[k.x] + k.y] = src[i];
+}`, 'main', 'grid.reorder');
+      this.reorderGroups = new Map();
+    }
+    const b = this.b;
+    if (!this.reorderGroups.has(src)) {
+      this.reorderGroups.set(src, bindGroup(this.device, this.reorderPipe, [b.params, src, b.keys, b.cellStart, b.posSorted]));
+    }
+    encodeDispatches(encoder, [{ pipe: this.reorderPipe, group: this.reorderGroups.get(src), groups: Math.ceil(this.n / WG) }], 'groups');
+    encoder.copyBufferToBuffer(b.posSorted, 0, src, 0, this.n * 16);
   }
 
   /// Records one grid build and reordering into `encoder` (outside any pass).

@@ -30,7 +30,7 @@
 //     p.setConstants(setup, f32, u32, P);   // into the parameter block's views
 //     p.encode(encoder, grid);   // one step, grid builds included
 //     p.adapt(solve);            // after the batch's readback (the Solve block, SOLVE_BYTES)
-import { WG, WG_REDUCE, MAX_BATCH, prelude, encodeDispatches, neighbourLoop, pipeline, bindGroup, sumPerWorkgroup, solveCheck } from './common.js';
+import { WG, WG_REDUCE, MAX_BATCH, prelude, encodeDispatches, neighbourLoop, pipeline, bindGroup, sumPerWorkgroup, solveCheck, restLattice, encodeIndirect, adaptIterations } from './common.js';
 import { stateStruct, maxPerWorkgroup, reducePartials, stepDecision, pointerForce, summationDensity } from './wcsph.js';
 
 /// Bytes of the solve block read back with each batch.
@@ -44,33 +44,6 @@ struct Solve {
   iter: u32, done: u32, maxIter: u32, capped: u32,   // this step's corrections, converged; batch: most, steps short
   sumIter: u32, steps: u32, residual: f32, error: f32, // batch: corrections, steps; last check's mean residual, compression
 }`;
-
-/// S0 = sum_j |m grad W_ij / rho0|^2 over the rest lattice around a particle (pressure_solver.h), in double.
-export function restLatticeS0(setup) {
-  const dim = setup.dimension, dx = setup.spacing, H = setup.supportRadius, m = setup.mass, rho0 = setup.restDensity;
-  const sigma = setup.kernelSigma, wendland = setup.kernel === 'wendland_c2';
-  const F = (r) => {
-    const s = r / H;
-    if (s >= 1) return 0;
-    if (!wendland) {
-      const q = 2 * s, dq = 2 / H;
-      if (q < 1) return sigma * dq * dq * (-3 + 2.25 * q);
-      return -sigma * dq * 0.75 * (2 - q) * (2 - q) / r;
-    }
-    return -sigma * 20 * (1 - s) ** 3 / (H * H);
-  };
-  const reach = Math.ceil(H / dx);
-  let s0 = 0;
-  for (let k = dim === 3 ? -reach : 0; k <= (dim === 3 ? reach : 0); ++k) {
-    for (let j = -reach; j <= reach; ++j) {
-      for (let i = -reach; i <= reach; ++i) {
-        const r = Math.hypot(i * dx, j * dx, k * dx);
-        if (r > 0 && r < H) s0 += (r * F(r) * m / rho0) ** 2;
-      }
-    }
-  }
-  return s0;
-}
 
 /// The PBF passes of one step. `b`: params, pos, vel (w: density), posSorted (scratch), acc, rhoP, count,
 /// keys, cellStart, bpos (w: volume), partials, state, dtLog; the solver's own buffers are made here.
@@ -187,18 +160,6 @@ ${stateStruct(false)}
   pos[i] = vec4<f32>(pos[i].xyz + v * dt, pos[i].w);
 }`, 'main', 'pbf.predict');
 
-    // The accelerations follow the particles into the new cell order (the undo pass needs them).
-    const reorder = pipeline(device, `${pre}
-@group(0) @binding(1) var<storage, read> acc: array<vec4<f32>>;
-@group(0) @binding(2) var<storage, read> keys: array<vec2<u32>>;
-@group(0) @binding(3) var<storage, read> cellStart: array<u32>;
-@group(0) @binding(4) var<storage, read_write> sorted: array<vec4<f32>>;
-@compute @workgroup_size(${WG}) fn main(@builtin(global_invocation_id) g: vec3<u32>) {
-  let i = g.x;
-  if (i >= P.counts.x) { return; }
-  let k = keys[i];
-  sorted[cellStart[k.x] + k.y] = acc[i];
-}`, 'main', 'pbf.reorder');
 
     // The step's neighbour test: within H at the predicted positions (the core's lists) and now.
     const listed = (xp, other, body) => `
@@ -446,7 +407,6 @@ ${stateStruct(false)}
     ];
     /// The density pass alone, for the initial state's densities.
     this.densityOnly = this.start.slice(0, 1);
-    this.reorder = make(reorder, [b.params, b.acc, b.keys, b.cellStart, posB], groups);
     const evaluateOn = (p) => make(evaluate, [b.params, p, own.xPred, b.cellStart, b.bpos, b.rhoP, own.lam, b.partials], groups);
     const correctFrom = (src, dst) => make(correct, [b.params, src, dst, b.vel, own.xPred, b.cellStart, b.bpos, own.lam, b.state], groups);
     this.evaluate = [evaluateOn(b.pos), evaluateOn(posB)];
@@ -470,7 +430,9 @@ ${stateStruct(false)}
     this.maxIterations = Math.max(this.minIterations, sv.maxIterations, 1);
     u32[P.misc + 1] = this.minIterations;
     u32[P.misc + 2] = this.maxIterations;
-    f32.set([sv.maxDensityError, CFM * restLatticeS0(setup), sv.vorticityConfinement, setup.viscosity.xsph], P.pbf);
+    // S0 = sum_j |m grad W_ij / rho0|^2 over the rest lattice around a particle (pressure_solver.h).
+    const s0 = restLattice(setup).squares / (setup.restDensity * setup.restDensity);
+    f32.set([sv.maxDensityError, CFM * s0, sv.vorticityConfinement, setup.viscosity.xsph], P.pbf);
     this.vorticityOn = sv.vorticityConfinement > 0;
     this.xsphOn = setup.viscosity.xsph > 0;
     // A start of 16: the tank at rest at 1% takes 16 in the core (test_solver_pbf.cpp); adapt() follows the
@@ -483,10 +445,8 @@ ${stateStruct(false)}
   /// twice as many where steps needed more than were encoded; otherwise towards twice the most used plus 2
   /// (a tank at rest takes 2 to 10 from step to step), by at most a quarter per batch.
   adapt(solve) {
-    const most = solve[2], short = solve[3], steps = solve[5];
-    const lo = Math.max(1, this.minIterations), hi = this.maxIterations;
-    if (short > 0) this.iterations = Math.min(hi, 2 * this.iterations);
-    else if (steps > 0) this.iterations = Math.max(lo, Math.min(this.iterations, Math.max(2 * most + 2, Math.ceil(0.75 * this.iterations))));
+    const batch = { most: solve[2], short: solve[3], steps: solve[5] };
+    this.iterations = adaptIterations(this.iterations, batch, Math.max(1, this.minIterations), this.maxIterations);
   }
 
   /// Records one step (both grid builds included) into `encoder`; `grid`: the GridSort; `afterDensity`: the
@@ -498,8 +458,7 @@ ${stateStruct(false)}
     afterDensity?.encode(encoder);
     run(encoder, this.start.slice(1));
     grid.encode(encoder);
-    run(encoder, [this.reorder]);
-    encoder.copyBufferToBuffer(b.posSorted, 0, b.acc, 0, bytes);
+    grid.encodeReorder(encoder, b.acc);  // the accelerations follow the particles (the undo pass needs them)
     encoder.copyBufferToBuffer(b.pos, 0, own.xPred, 0, bytes);
     encoder.copyBufferToBuffer(b.vel, 0, own.vPred, 0, bytes);
     encoder.clearBuffer(own.lam, 0, this.n * 8);
@@ -524,12 +483,4 @@ ${stateStruct(false)}
 }
 
 const run = (encoder, list) => encodeDispatches(encoder, list, 'count');
-
-// A dispatch whose workgroup count the GPU wrote into `args` (0 once the solve has converged).
-function indirect(encoder, p, args) {
-  const pass = encoder.beginComputePass();
-  pass.setPipeline(p.pipe);
-  pass.setBindGroup(0, p.group);
-  pass.dispatchWorkgroupsIndirect(args, 0);
-  pass.end();
-}
+const indirect = encodeIndirect;

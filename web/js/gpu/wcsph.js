@@ -20,7 +20,7 @@
 //
 //     const w = new WcsphPasses(device, dim, buffers, n, nb);
 //     w.encode(encoder);      // one step after GridSort.encode
-import { WG, WG_REDUCE, MAX_BATCH, prelude, encodeDispatches, neighbourLoop, pipeline, bindGroup } from './common.js';
+import { WG, WG_REDUCE, MAX_BATCH, VISCOSITY, prelude, encodeDispatches, neighbourLoop, pipeline, bindGroup } from './common.js';
 
 /// Failure codes in state.code (0: running).
 export const FAILURE = { density: 1, acceleration: 2, dt: 3, escaped: 4 };
@@ -81,7 +81,7 @@ fn decide(r: vec4<f32>) {
   var dt = P.step.z;
   if (amax > 0.0) { dt = min(dt, 0.25 * sqrt(h / amax)); }
   // The viscous diffusion condition of laminar viscosity: dt <= 0.125 h^2 / nu.
-  if (P.density.y > 0.5 && P.density.y < 1.5 && P.density.z > 0.0) { dt = min(dt, 0.125 * h * h / P.density.z); }
+  if (P.misc.w == ${VISCOSITY.laminar}u && P.density.z > 0.0) { dt = min(dt, 0.125 * h * h / P.density.z); }
   let speed = max(${signalSpeed} + vmax, ${pressureSpeed});
   if (speed > 0.0) { dt = min(dt, P.step.x * h / speed); }
   let dtFree = dt;
@@ -354,7 +354,7 @@ ${stateStruct(false)}
 
   /// Records one step's passes (after the grid build) into `encoder`; `continuity`: delta > 0; `afterDensity`: the
   /// passes to run after the density pass (surface tension, XSPH; an object with encode(encoder)), or null.
-  encode(encoder, continuity, passes = continuity ? this.continuity : this.summation, afterDensity = null) {
+  encode(encoder, continuity, afterDensity = null, passes = continuity ? this.continuity : this.summation) {
     encodeDispatches(encoder, passes.slice(0, 1), 'count');
     afterDensity?.encode(encoder);
     encodeDispatches(encoder, passes.slice(1), 'count');
