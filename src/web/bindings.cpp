@@ -29,6 +29,7 @@
 #include "params.h"
 #include "scene/scene.h"
 #include "simulation.h"
+#include "solvers/jacobi_bound.h"
 
 #ifndef RIVULET_WEB_BUILD
 #define RIVULET_WEB_BUILD "single"
@@ -296,6 +297,10 @@ public:
         const KernelType type = d.fluid.kernel.name == "wendland_c2" ? KernelType::wendland_c2 : KernelType::cubic_spline;
         const double sigma = dim == 2 ? Kernel<2>(type, static_cast<float>(H)).self_value()
                                       : Kernel<3>(type, static_cast<float>(H)).self_value();
+        // DFSPH's and PBF's Jacobi relaxation is lowered to jacobiProductLimit / jacobiBound where that is smaller
+        // (solvers/jacobi_bound.h), as the core's solvers do.
+        const double ratio = d.fluid.kernel.support_ratio;
+        const double jacobi_bound = dim == 2 ? rest_lattice_jacobi_bound<2>(type, ratio) : rest_lattice_jacobi_bound<3>(type, ratio);
         return nlohmann::json{
             {"dimension", dim},
             {"count", sim_->fluid_count()},
@@ -325,7 +330,8 @@ public:
                         {"minIterations", d.solver.min_iterations}, {"maxIterations", d.solver.max_iterations},
                         {"maxDivergenceError", d.solver.max_divergence_error}, {"chebyshevRho", d.solver.chebyshev_rho},
                         {"adaptiveDt", d.solver.adaptive_dt}, {"pressureGradient", d.solver.pressure_gradient},
-                        {"vorticityConfinement", d.solver.pbf.vorticity_confinement}}},
+                        {"vorticityConfinement", d.solver.pbf.vorticity_confinement},
+                        {"jacobiBound", jacobi_bound}, {"jacobiProductLimit", kJacobiProductLimit}}},
         }
             .dump();
     }

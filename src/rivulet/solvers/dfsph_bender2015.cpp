@@ -55,6 +55,7 @@
 #include "solvers/convergence_dt.h"
 #include "solvers/gradient_correction_bonet1999.h"
 #include "solvers/hydrostatic_start.h"
+#include "solvers/jacobi_bound.h"
 #include "solvers/neighbor_list.h"
 #include "solvers/pressure_solver.h"
 
@@ -64,7 +65,8 @@ namespace {
 
 // Marks a particle whose kappa is set to zero instead of being solved for.
 constexpr float kNoSource = -3.0e38f;
-// Jacobi relaxation factor of both solves; 1 diverges with the signed residual.
+// Jacobi relaxation factor of both solves, lower at large supports (jacobi_bound.h);
+// 1 diverges with the signed residual.
 constexpr float kRelaxation = 0.7f;
 // Factor on a kappa increment that reverses the particle's previous one (in the first iteration: one that
 // lowers the warm start). Relaxed Jacobi converges only for modes with omega lambda < 2 (lambda an eigenvalue
@@ -350,6 +352,7 @@ private:
         // evaluation, is kappa_i - dk_i rho_i (dk_ holds the last increment over rho_i): no array of its own.
         cheb_.set_rho(w.def.solver.chebyshev_rho);
         cheb_.restart();
+        const float relax = relaxation_(kRelaxation, w.c.kernel.type(), w.def.fluid.kernel.support_ratio);
         apply(w, u, dt);  // the warm start
         // Stopping criterion: the mean complementarity residual (|s| where kappa > 0, max(s, 0) where
         // kappa = 0), so that an over-pushed region (s < 0 under positive kappa) counts as well as a
@@ -390,7 +393,7 @@ private:
                     const i32x4 active = s != no_source;
                     // dk_ still holds this particle's last increment (or its warm start): an increment
                     // that reverses it is halved (kReversalDamping, above).
-                    f32x4 change = splat4(kRelaxation) * s * a4 * splat4(to_kappa_scale);
+                    f32x4 change = splat4(relax) * s * a4 * splat4(to_kappa_scale);
                     change = select4(change * d4 < zero, change * splat4(kReversalDamping), change);
                     f32x4 raised = k4 + change;
                     // Chebyshev: kappa_{k+1} = omega (kappa^_{k+1} - kappa_{k-1}) + kappa_{k-1}, then projected.
@@ -502,6 +505,7 @@ private:
     std::vector<float> alpha_;          // DFSPH factor (m^5/kg in 3D)
     std::vector<Vec<D>> gb_;            // sum_b rho0 V_b grad W_ib
     ChebyshevWang2015 cheb_;            // the weights of the Chebyshev acceleration (solver.chebyshev_rho)
+    JacobiRelaxation<D> relaxation_;
     std::vector<float> dk_;             // kappa increment / rho_i of the current iteration (m^5/(kg s^2))
     std::vector<Padded<Vec<D>>> vs_;    // predicted velocity v* (padded: gathered four at a time)
     std::vector<double> partial_;       // per-chunk error sums

@@ -98,6 +98,7 @@
 #include "solvers/chebyshev_wang2015.h"
 #include "solvers/convergence_dt.h"
 #include "solvers/gradient_correction_bonet1999.h"
+#include "solvers/jacobi_bound.h"
 #include "solvers/neighbor_list.h"
 #include "solvers/pressure_solver.h"
 
@@ -105,7 +106,7 @@ namespace rivulet {
 
 namespace {
 
-constexpr float kOmega = 0.5f;      // Jacobi relaxation (Ihmsen et al. 2014, section 3.3)
+constexpr float kOmega = 0.5f;      // Jacobi relaxation (Ihmsen et al. 2014, section 3.3); lower at large supports (jacobi_bound.h)
 constexpr float kGamma = 1.0f;      // own-pressure share of the boundary pair force (the boundary's p_b is separate)
 // A particle with fewer neighbours (fluid + boundary) than this share of a full rest lattice's sits at a free
 // surface and gets no steady pressure (DFSPH's and PCISPH's test).
@@ -296,6 +297,7 @@ private:
         const size_t n = w.owned_count();
         const float dt2 = fdt * fdt;
         const float m = w.c.mass, rho0 = w.c.rest_density, inv_rho0 = 1.0f / rho0;
+        const float relax = relaxation_(kOmega, w.c.kernel.type(), w.def.fluid.kernel.support_ratio);
         const std::vector<float>& rho = w.fluid.rho;
         const std::vector<float>& volume = w.boundary.volume;
         std::vector<float>& p = w.fluid.p;
@@ -359,7 +361,7 @@ private:
                     es += compression;
                     rs += pi > lo ? std::fabs(rho_l * inv_rho0 - 1.0f) : compression;
                     if (std::fabs(aii) > 1e-30f) {
-                        float raised = (1.0f - kOmega) * pi + kOmega * (b_[i] - o) / aii;
+                        float raised = (1.0f - relax) * pi + relax * (b_[i] - o) / aii;
                         if (weighted) raised = omega * (raised - p_next_[i]) + p_next_[i];  // p_next_[i] = p_{k-1}
                         p_next_[i] = std::max(lo, raised);
                     } else {
@@ -403,6 +405,7 @@ private:
     GradientCorrection<D> gradient_correction_;  // L_i, with solver.pressure_gradient = "corrected"
     bool corrected_ = false;
     NeighborList<D> neighbors_;
+    JacobiRelaxation<D> relaxation_;
     PressureBoundary<D> boundary_pressure_;
     std::vector<Vec<D>> d_ii_, v_adv_, S_, boundary_grad_;  // boundary_grad_ = sum_b V_b grad W_ib
     std::vector<float> a_ii_, drift_, b_, p_next_;         // drift_ = dt Drho_i of the advected velocities

@@ -71,6 +71,7 @@
 
 #include "parallel/communicator.h"
 #include "parallel/halo.h"
+#include "solvers/jacobi_bound.h"
 #include "solvers/pressure_solver.h"
 
 namespace rivulet {
@@ -78,7 +79,7 @@ namespace rivulet {
 namespace {
 
 constexpr float kCfm = 0.01f;           // eps / S0 (constraint force mixing)
-constexpr float kRelaxation = 0.5f;     // Jacobi relaxation omega of the multiplier update
+constexpr float kRelaxation = 0.5f;     // Jacobi relaxation omega of the multiplier update; lower at large supports (jacobi_bound.h)
 
 template <int D>
 class Pbf final : public PressureSolver<D> {
@@ -260,6 +261,7 @@ private:
     double evaluate(World<D>& w, double& residual) {
         const Kernel<D>& W = w.c.kernel;
         const float m = w.c.mass, rho0 = w.c.rest_density, inv_rho0 = 1.0f / rho0;
+        const float relax = relaxation_(kRelaxation, W.type(), w.def.fluid.kernel.support_ratio);
         std::vector<float>& lambda = lambda_;
         const size_t n = w.owned_count();
         parallel_for(*w.jobs, n, kGrain, [&](size_t b, size_t e) {
@@ -283,7 +285,7 @@ private:
                 w.fluid.rho[i] = rho;
                 const float c = rho * inv_rho0 - 1.0f;
                 const float denom = std::max(dot(gf + gb * 2.0f, gf + gb), 0.0f) + sq + eps_;
-                const float target = std::min(lambda[i] - kRelaxation * c / denom, 0.0f);
+                const float target = std::min(lambda[i] - relax * c / denom, 0.0f);
                 increment_[i] = target - lambda[i];
                 lambda[i] = target;
                 sum += std::max(c, 0.0f);
@@ -405,6 +407,7 @@ private:
     std::vector<Lists> lists_;                  // per-chunk neighbour indices at the predicted positions
     std::vector<uint32_t> fluid_end_, boundary_end_;  // end of particle i's entries in its chunk's lists
     std::vector<float> lambda_;                 // accumulated multiplier lambda_i of the step (m^D)
+    JacobiRelaxation<D> relaxation_;
     std::vector<float> increment_;              // multiplier increment of the current iteration (m^D)
     std::vector<Vec<D>> dx_;                    // position correction (also the final velocity change)
     std::vector<Vec<D>> x_pred_, v_pred_;       // predicted state, to undo a failed step

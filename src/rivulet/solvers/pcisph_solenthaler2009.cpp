@@ -31,7 +31,9 @@
 //   then p = p_s + p_c, v += dt (a^np + a^p), x += dt v.
 // The scaling factor is the paper's (eqs. 7-8), precomputed from a prototype particle with a full
 // rest-lattice neighbourhood at the scene spacing:
-//   delta = 1 / (beta (|sum_j grad W_ij|^2 + sum_j |grad W_ij|^2)),   beta = 2 (dt m / rho0)^2.
+//   delta = 1 / (beta (|sum_j grad W_ij|^2 + sum_j |grad W_ij|^2)),   beta = 2 (dt m / rho0)^2,
+// an iteration relaxed by 1/2; at large supports delta shrinks to keep the relaxation within the
+// iteration's stability limit (jacobi_bound.h).
 // The pressure force is the symmetric form with rho0 in the denominators, as in the derivation of delta
 // (paper eq. 5; with rho_i instead, a spray particle of low density gets (rho0/rho_i)^2 times the response
 // delta assumes and the correction overshoots), plus the mirrored boundary pressure, with the kernel
@@ -76,6 +78,7 @@
 #include "solvers/convergence_dt.h"
 #include "solvers/gradient_correction_bonet1999.h"
 #include "solvers/neighbor_list.h"
+#include "solvers/jacobi_bound.h"
 #include "solvers/pressure_solver.h"
 
 namespace rivulet {
@@ -137,7 +140,9 @@ public:
         const float m = w.c.mass, rho0 = w.c.rest_density;
         const double beta = 2.0 * (dt * m / rho0) * (dt * m / rho0);
         int full = 0;
-        const float delta = static_cast<float>(1.0 / (beta * prototype_gradient_sum(w, full)));
+        // The paper's factor 2 in beta is a relaxation of 1/2, lowered where the support needs it (jacobi_bound.h).
+        const double relax = relaxation_(0.5f, w.c.kernel.type(), w.def.fluid.kernel.support_ratio);
+        const float delta = static_cast<float>(2.0 * relax / (beta * prototype_gradient_sum(w, full)));
         const uint32_t min_neighbors = static_cast<uint32_t>(std::ceil(kSurfaceNeighbors * full));
         std::vector<Vec<D>>& a = w.fluid.a;
         const std::vector<float>& rho = w.fluid.rho;
@@ -204,6 +209,7 @@ public:
 
 private:
     static constexpr float kNoSource = -3.0e38f;  // marks a particle whose pressure part is held at zero
+    JacobiRelaxation<D> relaxation_;
 
     // The paper's prediction-correction loop on one part q of the pressure, p_i = base_i + q_i
     // (base = nullptr: p = q): from the predicted velocities of the present p (v_pred_), the predicted density

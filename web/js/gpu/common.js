@@ -37,8 +37,8 @@ struct Params {
   visc: vec4<f32>,       // alpha, boundary alpha, kernel sigma, pointer follow rate (1/s)
   step: vec4<f32>,       // cfl, dt_min, dt_max, blow-up density error
   misc: vec4<u32>,       // displayed field, solver.min_iterations, solver.max_iterations, viscosity model (VISCOSITY)
-  density: vec4<f32>,    // delta-SPH coefficient delta (0: summation density), 0, laminar kinematic viscosity
-                         // nu (m^2/s), surface tension gamma
+  density: vec4<f32>,    // delta-SPH coefficient delta (0: summation density), DFSPH's or PBF's Jacobi relaxation
+                         // (stableRelaxation), laminar kinematic viscosity nu (m^2/s), surface tension gamma
   pbf: vec4<f32>,        // PBF: solver.max_density_error, eps (m^D), eps_v (m/s); the XSPH coefficient (every solver)
   dfsph: vec4<f32>,      // DFSPH: solver.max_density_error, solver.max_divergence_error, chebyshev rho^2, alpha's guard
   dfsphInt: vec4<u32>,   // DFSPH: free-surface neighbour count, solver.adaptive_dt (1 or 0), 0, 0
@@ -294,4 +294,11 @@ export function encodeDispatches(encoder, list, key) {
     pass.dispatchWorkgroups(p[key]);
     pass.end();
   }
+}
+
+/// A solver's Jacobi relaxation `omega`, lowered where the kernel's support needs it, as the core's
+/// JacobiRelaxation (solvers/jacobi_bound.h): min(omega, limit / lambda_max) in float32.
+export function stableRelaxation(omega, setup) {
+  const bound = setup.solver.jacobiBound;
+  return bound > 0 ? Math.min(Math.fround(omega), Math.fround(setup.solver.jacobiProductLimit / bound)) : Math.fround(omega);
 }

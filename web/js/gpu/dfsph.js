@@ -39,7 +39,7 @@
 //     d.encode(encoder, grid);              // one step, grid build included
 //     d.resetBatch();                       // before a batch's steps
 //     d.adapt(counters);                    // after the batch's readback of the solve block's batch counters
-import { WG, WG_REDUCE, prelude, encodeDispatches, neighbourLoop, pipeline, bindGroup, sumPerWorkgroup, solveCheck, restLattice, encodeIndirect, adaptIterations } from './common.js';
+import { WG, WG_REDUCE, prelude, encodeDispatches, neighbourLoop, pipeline, bindGroup, sumPerWorkgroup, solveCheck, restLattice, encodeIndirect, adaptIterations, stableRelaxation } from './common.js';
 import { stateStruct, reducePartials, stepDecision, pointerForce } from './wcsph.js';
 import { SOLVE_BYTES } from './pbf.js';
 
@@ -353,7 +353,7 @@ fn evaluateOf(i: u32) -> vec2<f32> {
     s = densityRate(i, f.xyz) + (${EXPANSION_RECOVERY} / dt) * deficit;
   }
   let scale = 1.0 / dt;`}
-  var change = ${RELAXATION} * s * f.w * scale;
+  var change = P.density.y * s * f.w * scale;
   if (change * last < 0.0) { change *= ${REVERSAL_DAMPING}; }
   var raised = kappa + change;
   let omega = solve.omega;
@@ -552,6 +552,7 @@ ${stateStruct(false)}
   /// Sets the constants the solver reads from `setup` (gpuSetupJson()) into the parameter block `f32`/`u32`
   /// and the encoded iteration counts' range.
   setConstants(setup, f32, u32, P) {
+    f32[P.density + 1] = stableRelaxation(RELAXATION, setup);  // the Jacobi relaxation, lowered at large supports
     const sv = setup.solver;
     const lattice = restLattice(setup);
     this.minIterations = Math.max(0, sv.minIterations);

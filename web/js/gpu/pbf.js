@@ -30,7 +30,7 @@
 //     p.setConstants(setup, f32, u32, P);   // into the parameter block's views
 //     p.encode(encoder, grid);   // one step, grid builds included
 //     p.adapt(solve);            // after the batch's readback (the Solve block, SOLVE_BYTES)
-import { WG, WG_REDUCE, MAX_BATCH, prelude, encodeDispatches, neighbourLoop, pipeline, bindGroup, sumPerWorkgroup, solveCheck, restLattice, encodeIndirect, adaptIterations } from './common.js';
+import { WG, WG_REDUCE, MAX_BATCH, prelude, encodeDispatches, neighbourLoop, pipeline, bindGroup, sumPerWorkgroup, solveCheck, restLattice, encodeIndirect, adaptIterations, stableRelaxation } from './common.js';
 import { stateStruct, maxPerWorkgroup, reducePartials, stepDecision, pointerForce, summationDensity } from './wcsph.js';
 
 /// Bytes of the solve block read back with each batch.
@@ -215,7 +215,7 @@ fn evaluateOf(i: u32) -> vec2<f32> {
   let c = rho / rho0 - 1.0;
   let denom = max(dot(gf + 2.0 * gb, gf + gb), 0.0) + sq + P.pbf.y;
   let old = lam[i].x;
-  let next = min(old - ${RELAXATION} * c / denom, 0.0);
+  let next = min(old - P.density.y * c / denom, 0.0);
   lam[i] = vec2<f32>(next, next - old);
   let compression = max(c, 0.0);
   return vec2<f32>(compression, select(compression, abs(c), next < 0.0));
@@ -425,6 +425,7 @@ ${stateStruct(false)}
   /// Sets the constants the solver reads from `setup` (gpuSetupJson()) into the parameter block `f32`/`u32`
   /// and the encoded iteration count's range.
   setConstants(setup, f32, u32, P) {
+    f32[P.density + 1] = stableRelaxation(RELAXATION, setup);  // the Jacobi relaxation, lowered at large supports
     const sv = setup.solver;
     this.minIterations = Math.max(0, sv.minIterations);
     this.maxIterations = Math.max(this.minIterations, sv.maxIterations, 1);
