@@ -232,7 +232,8 @@ std::vector<ParamDecl> make_simulation_parameters() {
                           "Smoothing kernel: cubic_spline (Monaghan 1992) or wendland_c2 (Wendland 1995).", false,
                           [](auto& d) -> auto& { return d.fluid.kernel.name; }));
     p.push_back(real<D>("fluid.kernel.support_ratio", "1", 1.2, 4, false,
-                        "Kernel support radius H divided by the particle spacing (smoothing length h = H / 2).",
+                        "Kernel support radius H divided by the particle spacing (smoothing length h = H / 2). The cubic spline "
+                        "pairs particles above 2.5 in 2D and 2.3 in 3D (docs/solvers.md, Known gaps); wendland_c2 does not.",
                         false, [](auto& d) -> auto& { return d.fluid.kernel.support_ratio; }));
     p.push_back(choice<D>("fluid.eos.name", {"tait", "linear"},
                           "Equation of state: tait, p = B((rho/rho0)^gamma - 1) with B = rho0 c0^2 / gamma, or "
