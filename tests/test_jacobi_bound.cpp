@@ -112,9 +112,8 @@ TEST(JacobiBound, RelaxationIsLoweredOnlyPastTheStabilityLimit) {
 }
 
 // The shipped 3D dam break (16,000 particles) at support ratio 3, where relaxed Jacobi at the methods' own
-// relaxation diverges (omega lambda_max = 3.7 for IISPH's 0.5, 5.2 for DFSPH's 0.7): every projection solver
-// blew up within its first five steps. With the lowered relaxation each runs to t = 0.05 s within the density criteria of
-// the dam-break cases.
+// relaxation diverges (omega lambda_max = 3.7 for IISPH's 0.5, 5.2 for DFSPH's 0.7) within the first five steps.
+// With the lowered relaxation each solver runs to t = 0.05 s within the dam-break cases' density criteria.
 TEST(JacobiBound, ProjectionSolversRunThe3DDamBreakAtSupportRatio3) {
     for (const std::string solver : {"dfsph", "iisph", "pcisph", "pbf"}) {
         SCOPED_TRACE(solver);

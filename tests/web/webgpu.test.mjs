@@ -233,10 +233,8 @@ describe('WebGPU backend', () => {
     // laminar viscosity nu = 0.01 m^2/s the viscous condition 0.125 h^2 / nu = 0.8 ms sets the step;
     // drop_zero_g_2d has Akinci et al.'s surface tension (gamma = 1) and no gravity; XSPH (eps = 0.5) moves
     // the particles by up to 3e-4 m from where the core's run without it puts them in these 40 steps; at
-    // support ratio 2.75 both lower DFSPH's relaxation from 0.7 to 1.98 / 3.20 = 0.62 (solvers/jacobi_bound.h):
-    // 10 steps there, as at that support the two runs' round-off grows past the tolerance by step 40 (measured
-    // 9.7e-6 m already at 2.5, where the relaxation is not lowered), while a GPU left at 0.7 is 3.3e-5 m and
-    // 387 Pa off by step 10 (6.8e-8 m and 0.75 Pa with it).
+    // support ratio 2.75 both lower DFSPH's relaxation from 0.7 to 1.98 / 3.20 = 0.62 (solvers/jacobi_bound.h),
+    // compared after 10 steps, before the two runs' round-off outgrows the tolerance (docs/web.md, Tests).
     const laminar = { 'fluid.viscosity.model': 'laminar', 'fluid.viscosity.kinematic': 0.01 };
     for (const [scene, spacing, extra = {}, steps = 40] of [['dam_break_2d', 0.008], ['dam_break_3d_small', 0.0292], ['hydrostatic_2d', 0.01],
       ['dam_break_2d', 0.008, laminar], ['drop_zero_g_2d', 0.008], ['dam_break_2d', 0.008, { 'fluid.viscosity.xsph': 0.5 }],
