@@ -13,8 +13,8 @@ using namespace rivulet_solver_cases;
 // steps at the limit.
 TEST(SolverIisph, HydrostaticTankDensityAtRest) { hydrostatic_case("iisph"); }
 // Layer pressure averaged over the settled window 0.6-1 s against the weight of the liquid above, at support
-// ratio 2.5 (the core hydrostatic validation's; see hydrostatic_case). Measured: worst layer 1.52% of rho g H
-// (2% asked), mean density error 0.0317%. At ratio 2 a layer checkerboard above the floor (+2.6 / +0.9 / +2.9
+// ratio 2.5 (the core hydrostatic validation's; see hydrostatic_case). Measured (five runs pooled): worst
+// layer 1.05% of rho g H (2% asked), slope -0.07%. At ratio 2 a layer checkerboard above the floor (+2.6 / +0.9 / +2.9
 // / +0.2 / +2.8% in layers 1-5) exceeds 2% (docs/solvers.md, Known gaps), hence ratio 2.5.
 TEST(SolverIisph, HydrostaticTankPressureProfile) { hydrostatic_case("iisph", 0.001, true); }
 // Measured: front 5.8% worst (10% asked), 3.4 correction + 4.8 steady iterations per step.
@@ -73,8 +73,8 @@ TEST(SolverIisph, ChebyshevAccelerationHalvesTheIterationsOfADeepColumn) {
 }
 
 // solver.pressure_gradient = "corrected" (gradient_correction_bonet1999.h), as for DFSPH and PCISPH: the tank
-// at support ratio 2 and the shared cases. Measured (Release, 2 threads): slope -0.01% and worst layer 1.19%
-// of rho g H, against +1.84% and 2.44% with "symmetric" (which fails both bounds); 3D dam break energy at
+// at support ratio 2 and the shared cases. Measured (Release, 2 threads, five runs pooled): slope -0.04% and
+// worst layer 1.29% of rho g H, against +1.77% and 1.97% with "symmetric" (which fails the slope bound); 3D dam break energy at
 // most +0.44% of E0 (1% asked); the deep tank's variants 0.010-0.27 m/s (limit 0.28; "symmetric":
 // 0.011-0.075).
 TEST(SolverIisphCorrectedGradient, HydrostaticTankPressureAtSupportRatio2) {

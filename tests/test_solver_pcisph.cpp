@@ -9,9 +9,9 @@ using namespace rivulet_solver_cases;
 
 TEST(SolverPcisph, HydrostaticTankDensityAtRest) { hydrostatic_case("pcisph"); }
 // Layer pressure averaged over the settled window 0.6-1 s against the weight of the liquid above, at support
-// ratio 2.5 (see hydrostatic_case; 2% of rho g H asked). Measured (Release, 2 threads): 1.08% worst, the same
-// under other float rounding of the viscosity pass, 0 of 201 settled steps at solver.max_iterations, 2.0
-// correction + 1.0 steady iterations per step (pcisph_solenthaler2009.cpp, docs/solvers.md).
+// ratio 2.5 (see hydrostatic_case; 2% of rho g H asked). Measured (Release, 2 threads, five runs pooled):
+// 0.95% worst, slope -0.06%; the first run 0 of 223 settled steps at solver.max_iterations
+// (pcisph_solenthaler2009.cpp, docs/solvers.md).
 TEST(SolverPcisph, HydrostaticTankPressureProfile) { hydrostatic_case("pcisph", 0.001, true); }
 TEST(SolverPcisph, DamBreak2DMatchesMartinMoyce1952) { dam_break_2d_case("pcisph"); }
 TEST(SolverPcisph, DamBreak3DNoLeakNoExplosion) { dam_break_3d_case("pcisph"); }
@@ -41,10 +41,10 @@ TEST(SolverPcisph, CompressedStartDoesNotBlowUp) { compressed_start_case("pcisph
 TEST(SolverPcisph, DeepColumnAtLongStepsDoesNotBlowUp) { deep_column_case("pcisph", 142); }
 
 // solver.pressure_gradient = "corrected" (gradient_correction_bonet1999.h), as for DFSPH
-// (test_solver_dfsph.cpp): the tank at support ratio 2 and the shared cases. Measured (Release, 2 threads):
-// slope -0.06% and worst layer 1.10% of rho g H, against +1.47% and 2.20% with "symmetric" (which fails the
-// case's 2% layer bound); livelier at rest: the deep tank's variants 0.013-0.26 m/s (limit 0.28; "symmetric":
-// 0.006-0.086), the box obstacle's largest single compression 18.6% (bound 20%).
+// (test_solver_dfsph.cpp): the tank at support ratio 2 and the shared cases. Measured (Release, 2 threads,
+// five runs pooled): slope -0.08% and worst layer 1.59% of rho g H, against +1.59% and 1.94% with
+// "symmetric" (which fails the 1% slope bound); livelier at rest: the deep tank's variants 0.013-0.26 m/s
+// (limit 0.28; "symmetric": 0.006-0.086), the box obstacle's largest single compression 18.6% (bound 20%).
 TEST(SolverPcisphCorrectedGradient, HydrostaticTankPressureAtSupportRatio2) {
     hydrostatic_case("pcisph/corrected", 0.001, true, 2.0, 0.01);
 }

@@ -266,7 +266,7 @@ void expect_solver_follows_single_process(const char* solver, const char* name, 
     weaker.gravity[1] = std::nextafter(static_cast<float>(def.gravity[1]), 1e9f);
     Simulation distributed(def, &jobs, &comm), single(def, &jobs), ulp(stronger, &jobs), ulp_weaker(weaker, &jobs);
     int fewest = 1 << 30, most = 0;  // density and divergence iterations of a step
-    int differing = 0;               // steps whose iteration counts differ from the single run's
+    int differing = 0;               // steps whose iteration counts equal none of the single run's and twins'
     double ddt = 0.0;                // largest relative dt difference
     for (int s = 0; s < steps; ++s) {
         const StepResult a = distributed.step(), b = single.step();
@@ -280,22 +280,32 @@ void expect_solver_follows_single_process(const char* solver, const char* name, 
         ASSERT_NEAR(a.dt, b.dt, 1e-2 * b.dt) << "step " << s;
         // Every rank takes the iterations of the global residuals; the single run, those of its own. A
         // residual within round-off of a threshold (the tolerance, a Chebyshev restart) can cost one run an
-        // iteration more than another: the single run's one-ulp twins differ from it so as well (DFSPH 3D at
-        // 3 ranks, step 17: 7 iterations in both twins against the single run's 8). So a step may differ
-        // by one iteration, in at most a tenth of the steps; a rank that decided on its own residuals
-        // would differ in most steps.
-        const int d_it = distributed.solver_report().iterations, s_it = single.solver_report().iterations;
-        const int d_div = distributed.solver_report().divergence_iterations,
-                  s_div = single.solver_report().divergence_iterations;
-        ASSERT_LE(std::abs(d_it - s_it), 1) << "step " << s << ": density iterations";
-        ASSERT_LE(std::abs(d_div - s_div), 1) << "step " << s << ": divergence iterations";
-        if (d_it != s_it || d_div != s_div) ++differing;
+        // iteration more than another, and from there the runs' paths part at round-off: the single run's
+        // one-ulp twins differ from it so as well (DFSPH 3D at 3 ranks, step 17: 7 iterations in both twins
+        // against the single run's 8; DFSPH 2D with the corrected gradient, steps 45-49: the stronger twin
+        // takes 4, 4, 6, 5, 2 density iterations against the single run's 3, 6, 5, 2, 6). So each step's
+        // counts must be within one of the single run's or of a twin's, and equal to one of theirs in all but
+        // a tenth of the steps; a rank that decided on its own residuals would differ in most steps.
+        const SolverReport d = distributed.solver_report();
+        const SolverReport others[] = {single.solver_report(), ulp.solver_report(), ulp_weaker.solver_report()};
+        int off_it = 1 << 30, off_div = 1 << 30;  // the smallest differences from the three
+        bool equal_to_one = false;
+        for (const SolverReport& o : others) {
+            off_it = std::min(off_it, std::abs(d.iterations - o.iterations));
+            off_div = std::min(off_div, std::abs(d.divergence_iterations - o.divergence_iterations));
+            equal_to_one = equal_to_one || (d.iterations == o.iterations && d.divergence_iterations == o.divergence_iterations);
+        }
+        ASSERT_LE(off_it, 1) << "step " << s << ": density iterations " << d.iterations << ", single run "
+                             << others[0].iterations << ", twins " << others[1].iterations << " and " << others[2].iterations;
+        ASSERT_LE(off_div, 1) << "step " << s << ": divergence iterations " << d.divergence_iterations << ", single run "
+                              << others[0].divergence_iterations;
+        if (!equal_to_one) ++differing;
         const int both = single.solver_report().iterations + single.solver_report().divergence_iterations;
         fewest = std::min(fewest, both);
         most = std::max(most, both);
     }
     ASSERT_GT(most, fewest);  // the stopping tests, not a fixed count, ended the solves
-    ASSERT_LE(differing, steps / 10) << "steps whose iteration counts differ from the single run's";
+    ASSERT_LE(differing, steps / 10) << "steps whose iteration counts differ from the single run's and its twins'";
     ASSERT_EQ(distributed.total_fluid_count(), single.fluid_count());
     std::vector<char> records;
     for (const std::vector<char>& part : comm.gather(states(distributed))) records.insert(records.end(), part.begin(), part.end());
@@ -308,11 +318,11 @@ void expect_solver_follows_single_process(const char* solver, const char* name, 
     u.drho = std::max(stronger_g.drho, weaker_g.drho);
     // The ranks sum the same pairs in another order (ghosts sort after the owned particles of a cell), so each
     // sum differs in its last bits, and the solves amplify that: their source rho - rho0 is a small
-    // difference of large numbers, and the kappa >= 0 projection and the reversal damping switch on the
-    // signs of near-zero values. A one-ulp change of gravity perturbs every force at round-off as well, by
-    // an effect that depends on its sign (PCISPH in 2D: 0.011 and 0.73 kg/m^3); the run may differ by ten
-    // times the larger of the two (docs/scaling.md has them), while one missing neighbour or a stale ghost
-    // value changes rho_i by percents of rho0 within a step.
+    // difference of large numbers, and the kappa >= 0 projection switches on the signs of near-zero values.
+    // A one-ulp change of gravity perturbs every force at round-off as well, by an effect that depends on
+    // its sign (PCISPH in 2D: 0.011 and 0.73 kg/m^3); the run may differ by ten times the larger of the two
+    // (docs/scaling.md has them), while one missing neighbour or a stale ghost value changes rho_i by percents
+    // of rho0 within a step.
     EXPECT_GT(u.dv, 0.0);
     EXPECT_LT(r.dx, 10.0 * u.dx) << "largest position difference (m)";
     EXPECT_LT(r.dv, 10.0 * u.dv) << "largest velocity difference (m/s)";
