@@ -93,7 +93,7 @@ TEST(JacobiBound, IsTheLargestEigenvalueOfThePressureSystemOnTheLattice) {
 }
 
 // The bound grows with the support; a relaxation is left alone where omega lambda_max is within the limit
-// (every solver at support ratio 2) and lowered to the limit beyond it.
+// (every solver at support ratio 2, DFSPH's 0.7 in 3D included) and lowered to the limit beyond it.
 TEST(JacobiBound, RelaxationIsLoweredOnlyPastTheStabilityLimit) {
     for (KernelType type : {KernelType::cubic_spline, KernelType::wendland_c2}) {
         rivulet::JacobiRelaxation<3> relaxation;
@@ -106,16 +106,14 @@ TEST(JacobiBound, RelaxationIsLoweredOnlyPastTheStabilityLimit) {
             const float omega = relaxation(0.5f, type, ratio);
             if (0.5 * bound <= rivulet::kJacobiProductLimit) EXPECT_EQ(omega, 0.5f) << ratio;
             else EXPECT_NEAR(omega * bound, rivulet::kJacobiProductLimit, 1e-6) << ratio;
-            // The smoother's weight (DFSPH's) sits at omega lambda_max = 4/3 at every support.
-            EXPECT_NEAR(relaxation.smoother(type, ratio) * bound, 4.0 / 3.0, 1e-6) << ratio;
             last = bound;
         }
     }
 }
 
 // The shipped 3D dam break (16,000 particles) at support ratio 3, where relaxed Jacobi at the methods' own
-// relaxation diverges (omega lambda_max = 3.7 for IISPH's 0.5, 5.2 for DFSPH at 0.7) within the first five steps.
-// With the relaxation following the support each solver runs to t = 0.05 s within the dam-break cases' density criteria.
+// relaxation diverges (omega lambda_max = 3.7 for IISPH's 0.5, 5.2 for DFSPH's 0.7) within the first five steps.
+// With the lowered relaxation each solver runs to t = 0.05 s within the dam-break cases' density criteria.
 TEST(JacobiBound, ProjectionSolversRunThe3DDamBreakAtSupportRatio3) {
     for (const std::string solver : {"dfsph", "iisph", "pcisph", "pbf"}) {
         SCOPED_TRACE(solver);

@@ -70,9 +70,8 @@ inline void expect_no_leak(double max_penetration, double spacing, const std::st
 /// physics as it is and draws another settled arrangement. One run's layers near the floor carry the history
 /// of a pattern the symmetric pressure force does not see (the layer checkerboard, docs/solvers.md, Known
 /// gaps), so its worst layer scatters from run to run (DFSPH with the corrected gradient at support ratio 2,
-/// seven runs with gravity changed by up to 2e-6 or the spacing by 0.2%: 0.96-2.31% of rho g H, each in
-/// layer 1, whose mean over them is -1.4%); the pooled layers judge what the
-/// arrangement gives on average. The density checks apply to every run.
+/// five runs with gravity changed by up to 1e-6 or the spacing by 0.2%: 0.71-2.60% of rho g H); the pooled
+/// layers judge what the arrangement gives on average. The density checks apply to every run.
 inline void hydrostatic_case(const std::string& solver, double tolerance = 0.001, bool check_pressure = false,
                              double support_ratio = 2.5, double slope_tolerance = 0.0) {
     rivulet::SimulationDef def = hydrostatic_def(solver);
@@ -535,7 +534,7 @@ inline void tiny_step_case(const std::string& solver) {
 /// that land on output times included). It must not blow up, and in the last half second no particle may
 /// be faster than sqrt(2 g dx) = 0.28 m/s, the speed a particle gains falling freely through one particle
 /// spacing: a particle of a tank at rest that reaches it is leaving its layer, the disorder that grows into
-/// a blow-up (DFSPH's at t = 1.1 s at a Jacobi relaxation of 0.7 without damping: docs/solvers.md, DFSPH). Run three times: as shipped, at
+/// a blow-up (DFSPH's at t = 1.1 s without the damping of its Jacobi reversals). Run three times: as shipped, at
 /// 3.99 mm (50 x 50 particles leaving a 0.5 mm gap at the right wall; every rounding changes) and with gravity scaled by
 /// 1 + 1e-6 (a rounding-only change), each of which must pass: a tank whose rest depends on the last bit of
 /// its rounding is marginal, not at rest (DFSPH with a density warm start at walls: 0.028, 0.63 and 0.61

@@ -297,8 +297,8 @@ public:
         const KernelType type = d.fluid.kernel.name == "wendland_c2" ? KernelType::wendland_c2 : KernelType::cubic_spline;
         const double sigma = dim == 2 ? Kernel<2>(type, static_cast<float>(H)).self_value()
                                       : Kernel<3>(type, static_cast<float>(H)).self_value();
-        // PBF's Jacobi relaxation is lowered to jacobiProductLimit / jacobiBound where that is smaller, and DFSPH's
-        // is jacobiSmootherProduct / jacobiBound (solvers/jacobi_bound.h), as the core's solvers do.
+        // DFSPH's and PBF's Jacobi relaxation is lowered to jacobiProductLimit / jacobiBound where that is smaller
+        // (solvers/jacobi_bound.h), as the core's solvers do.
         const double ratio = d.fluid.kernel.support_ratio;
         const double jacobi_bound = dim == 2 ? rest_lattice_jacobi_bound<2>(type, ratio) : rest_lattice_jacobi_bound<3>(type, ratio);
         return nlohmann::json{
@@ -331,8 +331,7 @@ public:
                         {"maxDivergenceError", d.solver.max_divergence_error}, {"chebyshevRho", d.solver.chebyshev_rho},
                         {"adaptiveDt", d.solver.adaptive_dt}, {"pressureGradient", d.solver.pressure_gradient},
                         {"vorticityConfinement", d.solver.pbf.vorticity_confinement},
-                        {"jacobiBound", jacobi_bound}, {"jacobiProductLimit", kJacobiProductLimit},
-                        {"jacobiSmootherProduct", kSmootherProduct}}},
+                        {"jacobiBound", jacobi_bound}, {"jacobiProductLimit", kJacobiProductLimit}}},
         }
             .dump();
     }

@@ -318,7 +318,8 @@ void expect_solver_follows_single_process(const char* solver, const char* name, 
     u.drho = std::max(stronger_g.drho, weaker_g.drho);
     // The ranks sum the same pairs in another order (ghosts sort after the owned particles of a cell), so each
     // sum differs in its last bits, and the solves amplify that: their source rho - rho0 is a small
-    // difference of large numbers, and the kappa >= 0 projection switches on the signs of near-zero values.
+    // difference of large numbers, and the kappa >= 0 projection and the reversal damping switch on the signs
+    // of near-zero values.
     // A one-ulp change of gravity perturbs every force at round-off as well, by an effect that depends on
     // its sign (PCISPH in 2D: 0.011 and 0.73 kg/m^3); the run may differ by ten times the larger of the two
     // (docs/scaling.md has them), while one missing neighbour or a stale ghost value changes rho_i by percents

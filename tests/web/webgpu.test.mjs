@@ -232,10 +232,9 @@ describe('WebGPU backend', () => {
     // exactly 1 ms per step, with both solves, their warm starts and (in the tank) the hydrostatic start; with
     // laminar viscosity nu = 0.01 m^2/s the viscous condition 0.125 h^2 / nu = 0.8 ms sets the step;
     // drop_zero_g_2d has Akinci et al.'s surface tension (gamma = 1) and no gravity; XSPH (eps = 0.5) moves
-    // the particles by up to 3e-4 m from where the core's run without it puts them in these 40 steps; DFSPH's
-    // relaxation follows the support, 4 / (3 lambda_max) (solvers/jacobi_bound.h): 0.62 at support ratio 2,
-    // 0.42 at 2.75, compared after 10 steps, before the two runs' round-off outgrows the tolerance (docs/web.md,
-    // Tests).
+    // the particles by up to 3e-4 m from where the core's run without it puts them in these 40 steps; at
+    // support ratio 2.75 both lower DFSPH's relaxation from 0.7 to 1.98 / 3.20 = 0.62 (solvers/jacobi_bound.h),
+    // compared after 10 steps, before the two runs' round-off outgrows the tolerance (docs/web.md, Tests).
     const laminar = { 'fluid.viscosity.model': 'laminar', 'fluid.viscosity.kinematic': 0.01 };
     for (const [scene, spacing, extra = {}, steps = 40] of [['dam_break_2d', 0.008], ['dam_break_3d_small', 0.0292], ['hydrostatic_2d', 0.01],
       ['dam_break_2d', 0.008, laminar], ['drop_zero_g_2d', 0.008], ['dam_break_2d', 0.008, { 'fluid.viscosity.xsph': 0.5 }],

@@ -29,8 +29,8 @@
 //   with half its last value as in the authors' SPlisHSPlasH (none next to a wall: kWallDensityWarmStart).
 // - Both solves are a projected, relaxed Jacobi iteration on the signed residual (kappa >= 0), stopped on
 //   the complementarity residual (|s| where kappa > 0, max(s, 0) where kappa = 0), so that a region a warm
-//   start pushed apart is pulled back, with the weighted-Jacobi smoother's relaxation 4 / (3 lambda_max)
-//   (jacobi_bound.h) in place of the paper's fixed one; expanded particles may recompress (kExpansionRecovery).
+//   start pushed apart is pulled back; increments that reverse the last one are damped (kReversalDamping),
+//   and expanded particles may recompress (kExpansionRecovery).
 // - Walls are Akinci et al. (2012) particles whose pressure is the fluid particle's mirrored, plus the
 //   hydrostatic part p_b - p_i = rho0 g . (x_b - x_i), bounded below by -p_i (p_b >= 0), applied in step 2.
 // - Both solves are accelerated by Chebyshev weights (Wang 2015, chebyshev_wang2015.h), restarted when a
@@ -65,6 +65,15 @@ namespace {
 
 // Marks a particle whose kappa is set to zero instead of being solved for.
 constexpr float kNoSource = -3.0e38f;
+// Jacobi relaxation factor of both solves, lower at large supports (jacobi_bound.h);
+// 1 diverges with the signed residual.
+constexpr float kRelaxation = 0.7f;
+// Factor on a kappa increment that reverses the particle's previous one (in the first iteration: one that
+// lowers the warm start). Relaxed Jacobi converges only for modes with omega lambda < 2 (lambda an eigenvalue
+// of the system over its diagonal); a disordered cluster at a wall can exceed that and flip between 0 and a
+// value every iteration. Halving reversing increments gives such a mode the factor 1 - omega lambda / 2
+// (convergent for omega lambda < 4) and leaves the others alone.
+constexpr float kReversalDamping = 0.5f;
 // Factor on the density solver's half warm start for a particle with wall neighbours (g_b != 0). Its kappa
 // is the last step's position correction, and at a wall it pushes the particle alone (no partner takes the
 // opposite push): re-applied after the particle was already pushed back, it is a push one step late that
@@ -343,19 +352,16 @@ private:
         // evaluation, is kappa_i - dk_i rho_i (dk_ holds the last increment over rho_i): no array of its own.
         cheb_.set_rho(w.def.solver.chebyshev_rho);
         cheb_.restart();
-        // Both solves relax by the weighted-Jacobi smoother's weight, 4 / (3 lambda_max) of the rest lattice
-        // (jacobi_bound.h): 0.62 in 2D and 0.47 in 3D at support ratio 2. It damps the system's upper modes,
-        // which a disordered cluster at a wall pushes past the rest lattice's lambda_max (docs/solvers.md, DFSPH).
-        const float relax = relaxation_.smoother(w.c.kernel.type(), w.def.fluid.kernel.support_ratio);
+        const float relax = relaxation_(kRelaxation, w.c.kernel.type(), w.def.fluid.kernel.support_ratio);
         apply(w, u, dt);  // the warm start
         // Stopping criterion: the mean complementarity residual (|s| where kappa > 0, max(s, 0) where
         // kappa = 0), so that an over-pushed region (s < 0 under positive kappa) counts as well as a
         // compressed one; `error` returns the mean compression max(s, 0) alone.
         double residual = 0.0;
         auto evaluate = [&]() {
-            // Four particles at a time: the update's tests (the projection, the residual's case) are lane
-            // selects instead of branches that the particles take in no pattern; the sums are made particle
-            // by particle, in order, so that they do not depend on the lane width.
+            // Four particles at a time: the update's tests (the reversal, the projection, the residual's
+            // case) are lane selects instead of branches that the particles take in no pattern (they cost
+            // ~10% of a 3D step as branches); the sums are made particle by particle, in order, as before.
             const f32x4 zero = splat4(0.0f), no_source = splat4(kNoSource);
             const float omega = cheb_.next();
             const bool weighted = omega != 1.0f;
@@ -385,7 +391,11 @@ private:
                         }
                     }
                     const i32x4 active = s != no_source;
-                    f32x4 raised = k4 + splat4(relax) * s * a4 * splat4(to_kappa_scale);
+                    // dk_ still holds this particle's last increment (or its warm start): an increment
+                    // that reverses it is halved (kReversalDamping, above).
+                    f32x4 change = splat4(relax) * s * a4 * splat4(to_kappa_scale);
+                    change = select4(change * d4 < zero, change * splat4(kReversalDamping), change);
+                    f32x4 raised = k4 + change;
                     // Chebyshev: kappa_{k+1} = omega (kappa^_{k+1} - kappa_{k-1}) + kappa_{k-1}, then projected.
                     if (weighted) {
                         const f32x4 previous = k4 - d4 * r4;  // kappa_{k-1}

@@ -2,7 +2,6 @@
 //
 //     JacobiRelaxation<3> relaxation;                   // a solver keeps one
 //     const float omega = relaxation(0.5f, KernelType::cubic_spline, 2.75);   // IISPH's 0.5 -> 0.34
-//     const float smooth = relaxation.smoother(KernelType::cubic_spline, 2.0);  // DFSPH's 4 / (3 lambda_max)
 //
 // A relaxed Jacobi iteration x <- x + omega D^-1 (b - A x) converges only while omega lambda_max < 2, with
 // lambda_max the largest eigenvalue of D^-1 A. For the projection solvers' pressure systems (the divergence
@@ -14,9 +13,7 @@
 // The wave's gradients add up coherently over more neighbours as the support grows, so lambda_max grows
 // with it: for the cubic spline 2.15 (2D) and 2.82 (3D) at support ratio 2, 3.20 and 5.82 at 2.75. A
 // solver's own relaxation is lowered to kJacobiProductLimit / lambda_max where it would exceed that
-// (docs/solvers.md, Relaxation and support). A solver may instead take the weighted-Jacobi smoother's weight
-// 4 / (3 lambda_max), which damps every mode in the upper half of the spectrum by at least a factor 3 per
-// iteration (Briggs, Henson & McCormick 2000, ch. 2).
+// (docs/solvers.md, Relaxation and support).
 #pragma once
 
 #include <algorithm>
@@ -35,9 +32,6 @@ double rest_lattice_jacobi_bound(KernelType type, double support_ratio);
 /// support ratio 2 runs at 0.7 x 2.816 = 1.971, inside it.
 inline constexpr double kJacobiProductLimit = 1.98;
 
-/// omega lambda_max of the weighted-Jacobi smoother: its weight is kSmootherProduct / lambda_max.
-inline constexpr double kSmootherProduct = 4.0 / 3.0;
-
 /// A solver's relaxation `omega` for a kernel at `support_ratio`, lowered to kJacobiProductLimit / lambda_max
 /// where omega lambda_max would exceed it. lambda_max is computed again only when the kernel type or the
 /// support ratio changes (a solver keeps one of these and asks it every step).
@@ -46,24 +40,15 @@ class JacobiRelaxation {
 public:
     /// min(omega, kJacobiProductLimit / lambda_max) in float, as the solvers use it.
     float operator()(float omega, KernelType type, double support_ratio) {
-        update(type, support_ratio);
+        if (type != type_ || support_ratio != ratio_) {
+            type_ = type;
+            ratio_ = support_ratio;
+            bound_ = rest_lattice_jacobi_bound<D>(type, support_ratio);
+        }
         return bound_ > 0.0 ? std::min(omega, static_cast<float>(kJacobiProductLimit / bound_)) : omega;
     }
 
-    /// The weighted-Jacobi smoother's relaxation kSmootherProduct / lambda_max in float.
-    float smoother(KernelType type, double support_ratio) {
-        update(type, support_ratio);
-        return static_cast<float>(kSmootherProduct / bound_);
-    }
-
 private:
-    void update(KernelType type, double support_ratio) {
-        if (type == type_ && support_ratio == ratio_) return;
-        type_ = type;
-        ratio_ = support_ratio;
-        bound_ = rest_lattice_jacobi_bound<D>(type, support_ratio);
-    }
-
     KernelType type_ = KernelType::cubic_spline;
     double ratio_ = -1.0;
     double bound_ = 0.0;

@@ -302,9 +302,3 @@ export function stableRelaxation(omega, setup) {
   const bound = setup.solver.jacobiBound;
   return bound > 0 ? Math.min(Math.fround(omega), Math.fround(setup.solver.jacobiProductLimit / bound)) : Math.fround(omega);
 }
-
-/// The weighted-Jacobi smoother's relaxation 4 / (3 lambda_max) in float32, as the core's
-/// JacobiRelaxation::smoother (solvers/jacobi_bound.h).
-export function smootherRelaxation(setup) {
-  return Math.fround(setup.solver.jacobiSmootherProduct / setup.solver.jacobiBound);
-}

@@ -14,8 +14,8 @@
 //   predict     v* = v + dt (a + the walls' hydrostatic push)
 //   apply       v*_i -= dt [ sum_j m (k_i + k_j) grad W_ij + 2 k_i g_b ] for the increments k = dkappa / rho
 //               (kept in kappa's w), the warm start's first
-//   evaluate    the projected, relaxed Jacobi update (the smoother's relaxation 4 / (3 lambda_max), Chebyshev
-//               weights of Wang 2015) of kappa^v on Drho/Dt (no source for a particle with
+//   evaluate    the projected, relaxed Jacobi update (relaxation 0.7, an increment that reverses the last one
+//               halved, Chebyshev weights of Wang 2015) of kappa^v on Drho/Dt (no source for a particle with
 //               fewer than 3/4 of the rest lattice's neighbours; an expanded particle recompresses at 0.2 of
 //               its deficit per step) or of kappa on the predicted density, and per workgroup the sums of the
 //               compression max(s, 0) and of the complementarity residual
@@ -39,7 +39,7 @@
 //     d.encode(encoder, grid);              // one step, grid build included
 //     d.resetBatch();                       // before a batch's steps
 //     d.adapt(counters);                    // after the batch's readback of the solve block's batch counters
-import { WG, WG_REDUCE, prelude, encodeDispatches, neighbourLoop, pipeline, bindGroup, sumPerWorkgroup, solveCheck, restLattice, encodeIndirect, adaptIterations, smootherRelaxation } from './common.js';
+import { WG, WG_REDUCE, prelude, encodeDispatches, neighbourLoop, pipeline, bindGroup, sumPerWorkgroup, solveCheck, restLattice, encodeIndirect, adaptIterations, stableRelaxation } from './common.js';
 import { stateStruct, reducePartials, stepDecision, pointerForce } from './wcsph.js';
 import { SOLVE_BYTES } from './pbf.js';
 
@@ -49,7 +49,7 @@ export const DFSPH_BATCH_OFFSET = 64;
 export const DFSPH_SOLVE_BYTES = DFSPH_BATCH_OFFSET + SOLVE_BYTES;
 
 // The core's constants (dfsph_bender2015.cpp, pressure_solver.h, convergence_dt.h, chebyshev_wang2015.h).
-const WALL_DENSITY_WARM_START = 0.0, EXPANSION_RECOVERY = 0.2;
+const RELAXATION = 0.7, REVERSAL_DAMPING = 0.5, WALL_DENSITY_WARM_START = 0.0, EXPANSION_RECOVERY = 0.2;
 const MAX_CORRECTION_PER_STEP = 0.01, CHEBYSHEV_DELAY = 3;
 const LIMIT_SHRINK = 0.5, LIMIT_FLOOR = 1 / 16, LIMIT_GROW = 1.1, LIMIT_MAX_COMPRESSION = 0.10, NO_LIMIT = 1e30;
 
@@ -353,7 +353,9 @@ fn evaluateOf(i: u32) -> vec2<f32> {
     s = densityRate(i, f.xyz) + (${EXPANSION_RECOVERY} / dt) * deficit;
   }
   let scale = 1.0 / dt;`}
-  var raised = kappa + P.density.y * s * f.w * scale;
+  var change = P.density.y * s * f.w * scale;
+  if (change * last < 0.0) { change *= ${REVERSAL_DAMPING}; }
+  var raised = kappa + change;
   let omega = solve.omega;
   if (omega != 1.0) {
     let previous = kappa - last * rho;
@@ -550,7 +552,7 @@ ${stateStruct(false)}
   /// Sets the constants the solver reads from `setup` (gpuSetupJson()) into the parameter block `f32`/`u32`
   /// and the encoded iteration counts' range.
   setConstants(setup, f32, u32, P) {
-    f32[P.density + 1] = smootherRelaxation(setup);  // the Jacobi relaxation of the rest lattice's spectrum
+    f32[P.density + 1] = stableRelaxation(RELAXATION, setup);  // the Jacobi relaxation, lowered at large supports
     const sv = setup.solver;
     const lattice = restLattice(setup);
     this.minIterations = Math.max(0, sv.minIterations);
