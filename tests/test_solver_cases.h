@@ -15,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include "scene/scene.h"
 #include "test_validation_common.h"
 
 namespace rivulet_solver_cases {
@@ -527,6 +528,36 @@ inline void tiny_step_case(const std::string& solver) {
     std::printf("[%s tiny step] largest speed of the 20 steps after the 1 us step %.4f m/s, without it %.4f m/s\n",
                 solver.c_str(), fastest, fastest_control);
     EXPECT_LT(fastest, 2.0 * std::max(fastest_control, 0.01));
+}
+
+/// The validation tank at the default support ratio 2 (validation/hydrostatic_tank_2d/scene.json: 0.2 m of
+/// water across the dam_break_2d tank, 7.3 mm spacing, 2,160 particles, artificial viscosity alpha = 0.02)
+/// from rest to t = 2 s, five times, with gravity scaled by 1, 1 +- 1e-6 and 1 +- 2e-6 (each a rounding-only
+/// change that draws another settled arrangement): in the last half second no particle may be faster than
+/// sqrt(2 g dx) = 0.38 m/s, the speed of a free fall through one spacing (deep_tank_case below). The deep
+/// tanks run at support ratio 2.5; this tank is the scenes' default, where DFSPH without the damping of its
+/// reversing Jacobi increments pops at 0.33-0.51 m/s (docs/solvers.md, Known gaps, DFSPH's rules). The solvers'
+/// test files give their measured largest speeds.
+inline void default_support_tank_case(const std::string& solver) {
+    for (const double gravity_scale : {1.0, 1.0 + 1e-6, 1.0 - 1e-6, 1.0 + 2e-6, 1.0 - 2e-6}) {
+        SCOPED_TRACE("gravity x " + std::to_string(gravity_scale));
+        rivulet::SimulationDef def =
+            rivulet::load_scene(std::string(RIVULET_TEST_DATA_DIR) + "/../../validation/hydrostatic_tank_2d/scene.json", {});
+        set_solver(def, solver);
+        def.gravity[1] *= gravity_scale;
+        rivulet::ThreadPoolJobSystem pool(2);
+        rivulet::Simulation sim(def, &pool);
+        const double limit = std::sqrt(2.0 * kGravity * def.particle_spacing);
+        double fastest = 0.0;
+        while (sim.time() < 2.0) {
+            const rivulet::StepResult r = sim.step();
+            ASSERT_TRUE(r.ok) << r.message;
+            if (sim.time() >= 1.5) fastest = std::max(fastest, sim.stats().max_speed);
+        }
+        std::printf("[%s default-support tank, gravity x %.6f] largest speed over t = 1.5-2 s: %.4f m/s (limit %.3f m/s)\n",
+                    solver.c_str(), gravity_scale, fastest, limit);
+        EXPECT_LT(fastest, limit) << "a particle of the tank at rest left its layer";
+    }
 }
 
 /// The shipped scenes/hydrostatic_2d.json (4 mm, 50 x 50 particles, artificial viscosity alpha = 0.05,

@@ -41,6 +41,11 @@ TEST(SolverDfsph, RecomputedGradientFactorsGiveTheSameRun) { recomputed_gradient
 // at max_divergence_error 1e-4).
 TEST(SolverDfsph, DeepTankAtRestStaysAtRest) { deep_tank_case("dfsph"); }
 
+// The validation tank at support ratio 2 and four round-off variants (default_support_tank_case; limit
+// 0.38 m/s). Measured: largest speed over 1.5-2 s 0.053-0.14 m/s; without the reversal damping the frames
+// alone reach 0.38-0.51 m/s at the relaxation 4 / (3 lambda_max) = 0.62 and 0.33-0.49 m/s at 0.7.
+TEST(SolverDfsph, DefaultSupportTankAtRestStaysAtRest) { default_support_tank_case("dfsph"); }
+
 // pressure_wave_2d's compressed start (compressed_start_case): start_density()'s 1% per step cap keeps it
 // from blowing up in step 1.
 TEST(SolverDfsph, CompressedStartDoesNotBlowUp) { compressed_start_case("dfsph"); }

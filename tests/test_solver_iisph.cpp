@@ -42,6 +42,10 @@ TEST(SolverIisph, TinyStepThenFullStepKeepsATankAtRest) { tiny_step_case("iisph"
 // below y = 0.15 m 0.9991-1.0005 of rest; the 3.98 mm tank of the CLI sweep reaches 0.155 m/s. Shipped: 2.2
 // correction + 1.8 steady iterations per step (`rivulet run hydrostatic_2d --set solver.name=iisph`: 5 s).
 TEST(SolverIisph, DeepTankAtRestStaysAtRest) { deep_tank_case("iisph"); }
+
+// The validation tank at support ratio 2 and four round-off variants (default_support_tank_case; limit
+// 0.38 m/s). Measured: largest speed over 1.5-2 s 0.040-0.047 m/s.
+TEST(SolverIisph, DefaultSupportTankAtRestStaysAtRest) { default_support_tank_case("iisph"); }
 // pressure_wave_2d's compressed start (compressed_start_case): its largest speed to 0.3 s is printed by the
 // case (to 2 s: 1.96 m/s).
 TEST(SolverIisph, CompressedStartDoesNotBlowUp) { compressed_start_case("iisph"); }

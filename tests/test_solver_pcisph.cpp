@@ -32,6 +32,10 @@ TEST(SolverPcisph, TinyStepThenFullStepKeepsATankAtRest) { tiny_step_case("pcisp
 // 0.068 m/s with the wall gap (4.01, 4.02 mm).
 TEST(SolverPcisph, DeepTankAtRestStaysAtRest) { deep_tank_case("pcisph"); }
 
+// The validation tank at support ratio 2 and four round-off variants (default_support_tank_case; limit
+// 0.38 m/s). Measured: largest speed over 1.5-2 s 0.033-0.061 m/s.
+TEST(SolverPcisph, DefaultSupportTankAtRestStaysAtRest) { default_support_tank_case("pcisph"); }
+
 // pressure_wave_2d's compressed start (compressed_start_case): start_density()'s 1% per step cap keeps it
 // from blowing up in step 1.
 TEST(SolverPcisph, CompressedStartDoesNotBlowUp) { compressed_start_case("pcisph"); }
