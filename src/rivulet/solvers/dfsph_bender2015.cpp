@@ -69,10 +69,10 @@ constexpr float kNoSource = -3.0e38f;
 // 1 diverges with the signed residual.
 constexpr float kRelaxation = 0.7f;
 // Factor on a kappa increment that reverses the particle's previous one (in the first iteration: one that
-// lowers the warm start). Relaxed Jacobi converges only for modes with omega lambda < 2 (lambda an eigenvalue
-// of the system over its diagonal); a disordered cluster at a wall can exceed that and flip between 0 and a
-// value every iteration. Halving reversing increments gives such a mode the factor 1 - omega lambda / 2
-// (convergent for omega lambda < 4) and leaves the others alone.
+// lowers the warm start). In the first iteration of the divergence solve it damps the steady pressure from
+// step to step: a settled tank takes one divergence iteration per step, and without it kappa^v and the
+// particles trade a two-step oscillation (docs/solvers.md, DFSPH). Within a solve it gives a mode with
+// omega lambda > 2 the factor 1 - omega lambda / 2 (convergent for omega lambda < 4).
 constexpr float kReversalDamping = 0.5f;
 // Factor on the density solver's half warm start for a particle with wall neighbours (g_b != 0). Its kappa
 // is the last step's position correction, and at a wall it pushes the particle alone (no partner takes the
