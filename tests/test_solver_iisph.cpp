@@ -14,8 +14,8 @@ using namespace rivulet_solver_cases;
 TEST(SolverIisph, HydrostaticTankDensityAtRest) { hydrostatic_case("iisph"); }
 // Layer pressure averaged over the settled window 0.6-1 s against the weight of the liquid above, at support
 // ratio 2.5 (the core hydrostatic validation's; see hydrostatic_case). Measured (five runs pooled): worst
-// layer 1.05% of rho g H (2% asked), slope -0.07%. At ratio 2 a layer checkerboard above the floor (+2.6 / +0.9 / +2.9
-// / +0.2 / +2.8% in layers 1-5) exceeds 2% (docs/solvers.md, Known gaps), hence ratio 2.5.
+// layer 1.05% of rho g H (2% asked), slope -0.07%. At ratio 2 a layer checkerboard above the floor (+2.6 /
+// +0.9 / +2.9 / +0.2 / +2.8% in layers 1-5) exceeds 2% (docs/solvers.md, Known gaps), hence ratio 2.5.
 TEST(SolverIisph, HydrostaticTankPressureProfile) { hydrostatic_case("iisph", 0.001, true); }
 // Measured: front 5.8% worst (10% asked), 3.4 correction + 4.8 steady iterations per step.
 TEST(SolverIisph, DamBreak2DMatchesMartinMoyce1952) { dam_break_2d_case("iisph"); }
@@ -46,6 +46,7 @@ TEST(SolverIisph, DeepTankAtRestStaysAtRest) { deep_tank_case("iisph"); }
 // The validation tank at support ratio 2 and four round-off variants (default_support_tank_case; limit
 // 0.38 m/s). Measured: largest speed over 1.5-2 s 0.040-0.047 m/s.
 TEST(SolverIisph, DefaultSupportTankAtRestStaysAtRest) { default_support_tank_case("iisph"); }
+
 // pressure_wave_2d's compressed start (compressed_start_case): its largest speed to 0.3 s is printed by the
 // case (to 2 s: 1.96 m/s).
 TEST(SolverIisph, CompressedStartDoesNotBlowUp) { compressed_start_case("iisph"); }
@@ -78,8 +79,8 @@ TEST(SolverIisph, ChebyshevAccelerationHalvesTheIterationsOfADeepColumn) {
 
 // solver.pressure_gradient = "corrected" (gradient_correction_bonet1999.h), as for DFSPH and PCISPH: the tank
 // at support ratio 2 and the shared cases. Measured (Release, 2 threads, five runs pooled): slope -0.04% and
-// worst layer 1.29% of rho g H, against +1.77% and 1.97% with "symmetric" (which fails the slope bound); 3D dam break energy at
-// most +0.44% of E0 (1% asked); the deep tank's variants 0.010-0.27 m/s (limit 0.28; "symmetric":
+// worst layer 1.29% of rho g H, against +1.77% and 1.97% with "symmetric" (which fails the slope bound); 3D
+// dam break energy at most +0.44% of E0 (1% asked); the deep tank's variants 0.010-0.27 m/s (limit 0.28; "symmetric":
 // 0.011-0.075).
 TEST(SolverIisphCorrectedGradient, HydrostaticTankPressureAtSupportRatio2) {
     hydrostatic_case("iisph/corrected", 0.001, true, 2.0, 0.01);

@@ -15,8 +15,9 @@ TEST(SolverPbf, HydrostaticTankDensityAtRest) { hydrostatic_case("pbf", 0.01); }
 // Layer pressure averaged over the settled window 0.6-1 s against the weight of the liquid above (with the
 // fluid's own density; the tank runs at solver.max_density_error = 1%), at support ratio 2.5 (the core
 // hydrostatic validation's; see hydrostatic_case). Measured (Release, 2 threads, five runs pooled): worst
-// layer 1.70% of rho g H (2% asked), slope +0.59%; the first run 0 of 201 steps at solver.max_iterations. At ratio 2: +2.4% in the second layer from
-// the floor (floor +1.7%, then +0.4%, +2.0%, +1.9%; within 0.8% above y = 5 cm). At
+// layer 1.70% of rho g H (2% asked), slope +0.59%; the first run 0 of 201 steps at solver.max_iterations.
+// At ratio 2: +2.4% in the second layer from the floor (floor +1.7%, then +0.4%, +2.0%, +1.9%; within 0.8%
+// above y = 5 cm). At
 // solver.max_density_error 0.3% the floor layers alternate +7% / -3% (ratio 2), and at 0.1% the solver needs
 // more than 100 iterations per step.
 TEST(SolverPbf, HydrostaticTankPressureProfile) { hydrostatic_case("pbf", 0.01, true); }

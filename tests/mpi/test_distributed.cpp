@@ -281,9 +281,9 @@ void expect_solver_follows_single_process(const char* solver, const char* name, 
         // Every rank takes the iterations of the global residuals; the single run, those of its own. A
         // residual within round-off of a threshold (the tolerance, a Chebyshev restart) can cost one run an
         // iteration more than another, and from there the runs' paths part at round-off: the single run's
-        // one-ulp twins differ from it so as well (DFSPH 3D at 3 ranks, step 17: 7 iterations in both twins
-        // against the single run's 8; DFSPH 2D with the corrected gradient, steps 45-49: the stronger twin
-        // takes 4, 4, 6, 5, 2 density iterations against the single run's 3, 6, 5, 2, 6). So each step's
+        // one-ulp twins differ from it so as well (DFSPH 3D at 3 ranks: step 17, 7 iterations in the ranks and
+        // both twins against the single run's 8; steps 36 and 38, 8 and 9 in the ranks and the weaker twin
+        // against the single run's 9 and 8). So each step's
         // counts must be within one of the single run's or of a twin's, and equal to one of theirs in all but
         // a tenth of the steps; a rank that decided on its own residuals would differ in most steps.
         const SolverReport d = distributed.solver_report();
@@ -318,12 +318,11 @@ void expect_solver_follows_single_process(const char* solver, const char* name, 
     u.drho = std::max(stronger_g.drho, weaker_g.drho);
     // The ranks sum the same pairs in another order (ghosts sort after the owned particles of a cell), so each
     // sum differs in its last bits, and the solves amplify that: their source rho - rho0 is a small
-    // difference of large numbers, and the kappa >= 0 projection and the reversal damping switch on the signs
-    // of near-zero values.
-    // A one-ulp change of gravity perturbs every force at round-off as well, by an effect that depends on
-    // its sign (PCISPH in 2D: 0.011 and 0.73 kg/m^3); the run may differ by ten times the larger of the two
-    // (docs/scaling.md has them), while one missing neighbour or a stale ghost value changes rho_i by percents
-    // of rho0 within a step.
+    // difference of large numbers, and the kappa >= 0 projection and the reversal damping switch on the
+    // signs of near-zero values. A one-ulp change of gravity perturbs every force at round-off as well, by
+    // an effect that depends on its sign (PCISPH in 2D: 0.011 and 0.73 kg/m^3); the run may differ by ten
+    // times the larger of the two (docs/scaling.md has them), while one missing neighbour or a stale ghost
+    // value changes rho_i by percents of rho0 within a step.
     EXPECT_GT(u.dv, 0.0);
     EXPECT_LT(r.dx, 10.0 * u.dx) << "largest position difference (m)";
     EXPECT_LT(r.dv, 10.0 * u.dv) << "largest velocity difference (m/s)";

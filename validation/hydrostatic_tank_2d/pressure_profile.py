@@ -29,17 +29,20 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 RHO0, G, SPACING, FRAMES = 1000.0, 9.81, 0.0073, 20
 
 
-def profile(out_dirs):
-    """Slope error, worst layer error, its layer and H over the last FRAMES frames of the runs pooled."""
-    ys, ps, heights = [], [], []
-    for out_dir in out_dirs:
-        frames = sorted(glob.glob(os.path.join(out_dir, "frame_*.csv")))[-FRAMES:]
-        data = [np.genfromtxt(f, delimiter=",", names=True) for f in frames]
-        ys += [d["y"] for d in data]
-        ps += [d["pressure"] for d in data]
-        top = np.sort(data[-1]["y"])
-        heights.append(top[-max(1, len(top) // 50):].mean() + SPACING / 2)
-    y, p, H = np.concatenate(ys), np.concatenate(ps), float(np.mean(heights))
+def load(out_dir):
+    """Heights, pressures (the last FRAMES frames together) and the free surface H of one run."""
+    frames = sorted(glob.glob(os.path.join(out_dir, "frame_*.csv")))[-FRAMES:]
+    data = [np.genfromtxt(f, delimiter=",", names=True) for f in frames]
+    top = np.sort(data[-1]["y"])
+    H = top[-max(1, len(top) // 50):].mean() + SPACING / 2
+    return np.concatenate([d["y"] for d in data]), np.concatenate([d["pressure"] for d in data]), H
+
+
+def profile(runs):
+    """Slope error, worst layer error, its layer and H of the runs' frames pooled (runs: load()'s results)."""
+    y = np.concatenate([r[0] for r in runs])
+    p = np.concatenate([r[1] for r in runs])
+    H = float(np.mean([r[2] for r in runs]))
     slope = np.polyfit(y, p, 1)[0] / (-RHO0 * G)
     layer = np.round((y - SPACING / 2) / SPACING).astype(int)
     worst, where = 0.0, 0
@@ -62,7 +65,7 @@ def main():
     scales = [1.0]
     for k in range(1, args.variants):
         scales.append(1.0 + (1 if k % 2 else -1) * 1e-6 * ((k + 1) // 2))
-    print(f"| solver | pressure slope vs rho0 g | worst layer vs rho0 g (H - y), of rho0 g H (layer) | single runs' worst layer | H (m) |")
+    print("| solver | pressure slope vs rho0 g | worst layer vs rho0 g (H - y), of rho0 g H (layer) | single runs' worst layer | H (m) |")
     print("|---|---:|---:|---:|---:|")
     for solver in args.solvers.split(","):
         label = ", ".join([solver] + ["`" + kv + "`" for kv in args.set])
@@ -80,8 +83,9 @@ def main():
         if len(outs) != len(scales):
             print(f"| {label} | run failed | | | |")
             continue
-        slope, worst, where, H = profile(outs)
-        singles = [profile([o])[1] for o in outs]
+        runs = [load(o) for o in outs]
+        slope, worst, where, H = profile(runs)
+        singles = [profile([r])[1] for r in runs]
         print(f"| {label} | {100 * slope:+.2f}% | {100 * worst:+.2f}% (layer {where}) | "
               f"{100 * min(singles, key=abs):+.2f} to {100 * max(singles, key=abs):+.2f}% | {H:.4f} |")
         sys.stdout.flush()
